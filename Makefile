@@ -1,0 +1,75 @@
+# gms — top-level build.  `make` builds build/libgms.a and build/gms quickly;
+# tests, sanitizer builds, fuzzers and benchmarks have their own targets.
+CC      ?= cc
+BUILD   ?= build
+OPT     ?= -O2 -g
+# -ffp-contract=off: no fused multiply-add, so results are identical across
+# compilers and flags (byte-identical outputs are a promise, spec/quality.md).
+CFLAGS  ?=
+ALLCFLAGS = -std=c11 -D_POSIX_C_SOURCE=200809L -Wall -Wextra -Werror -Wpedantic \
+            -Wshadow -Wstrict-prototypes -Wmissing-prototypes -ffp-contract=off \
+            -Iinclude -Isrc $(OPT) $(CFLAGS)
+LDLIBS  = -lm -lpthread
+
+SRC   := $(sort $(wildcard src/*/*.c))
+OBJ   := $(SRC:%.c=$(BUILD)/%.o)
+LIB   := $(BUILD)/libgms.a
+TSRC  := $(sort $(wildcard tests/test_*.c))
+TBIN  := $(TSRC:tests/%.c=$(BUILD)/tests/%)
+TSUP  := $(filter-out $(TSRC),$(wildcard tests/*.c))
+TSOBJ := $(TSUP:%.c=$(BUILD)/%.o)
+
+.PHONY: all test check-test asan fuzz fuzz-run bench symbols clean
+all: $(BUILD)/gms
+
+$(BUILD)/%.o: %.c
+	@mkdir -p $(dir $@)
+	@echo "  CC  $<"
+	@$(CC) $(ALLCFLAGS) -MMD -MP -c $< -o $@
+
+$(LIB): $(OBJ)
+	@rm -f $@
+	@ar rcs $@ $^
+
+$(BUILD)/gms: $(BUILD)/tools/gms.o $(LIB)
+	$(CC) $(ALLCFLAGS) -o $@ $^ $(LDLIBS)
+
+$(BUILD)/tests/%: $(BUILD)/tests/%.o $(TSOBJ) $(LIB)
+	$(CC) $(ALLCFLAGS) -o $@ $^ $(LDLIBS)
+
+# the README's test command: every unit and end-to-end test, then the same
+# suite under ASan+UBSan, then the exported-symbol check.
+test: check-test
+	$(MAKE) asan
+	$(MAKE) symbols
+
+check-test: $(BUILD)/gms $(TBIN)
+	sh tests/run.sh $(BUILD)
+
+asan:
+	$(MAKE) BUILD=build-asan CC=clang \
+	  OPT="-O1 -g -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" \
+	  check-test
+
+symbols: $(LIB)
+	sh tests/check_symbols.sh $(LIB)
+
+bench: $(LIB)
+	$(MAKE) BUILD=build-bench OPT="-O3 -g" build-bench/bench/bench
+	./build-bench/bench/bench
+
+$(BUILD)/bench/bench: $(BUILD)/bench/bench.o $(LIB)
+	$(CC) $(ALLCFLAGS) -o $@ $^ $(LDLIBS)
+
+fuzz:
+	$(MAKE) BUILD=build-fuzz CC=clang-14 \
+	  OPT="-O1 -g -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer" \
+	  build-fuzz/fuzz/fuzz_init
+
+$(BUILD)/fuzz/fuzz_init: $(BUILD)/fuzz/fuzz_init.o $(LIB)
+	$(CC) $(ALLCFLAGS) -fsanitize=fuzzer,address,undefined -o $@ $^ $(LDLIBS)
+
+clean:
+	rm -rf build build-asan build-bench build-fuzz
+
+-include $(OBJ:.o=.d) $(TBIN:=.d) $(TSOBJ:.o=.d)

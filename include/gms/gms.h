@@ -1,0 +1,310 @@
+/* gms — a generic multibody spaceflight simulation.
+ *
+ * The public C API of the core: the simulation object, frames and the
+ * transformation processor, free bodies and their hierarchy, components,
+ * state propagation, gravity, the model interface and the executive cycle.
+ * Everything lives in a gms_sim; two simulations may run in one process.
+ *
+ * Objects are named by small integer ids (indices), never by pointers, so
+ * that the whole state can be saved and restored.  -1 means "none".
+ * Functions that can fail return 0 on success and a negative value on
+ * failure; the message is then in gms_sim_error().  Nothing here prints. */
+#ifndef GMS_GMS_H
+#define GMS_GMS_H
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include "gms/math.h"
+
+#define GMS_VERSION "0.1.0"
+
+typedef struct gms_sim gms_sim;
+
+enum gms_status {
+    GMS_OK = 0,
+    GMS_EINPUT = -1,   /* bad configuration or argument */
+    GMS_ERUN = -2,     /* run-time fault (non-finite state, model failure) */
+    GMS_ENOMEM = -3,
+    GMS_EIO = -4
+};
+
+enum gms_units { GMS_UNITS_ENGLISH = 0, GMS_UNITS_SI = 1 };
+
+/* ------------------------------------------------------------------ sim */
+gms_sim    *gms_sim_create(void);
+void        gms_sim_destroy(gms_sim *sim);
+const char *gms_sim_error(const gms_sim *sim);
+/* units before any dimensioned value; sets the default gravity constants */
+int         gms_sim_set_units(gms_sim *sim, int units);
+int         gms_sim_units(const gms_sim *sim);
+/* initial time, step; fixed before gms_sim_link */
+int         gms_sim_set_time(gms_sim *sim, double t0, double h);
+double      gms_sim_time(const gms_sim *sim);      /* t0 + n*h */
+int64_t     gms_sim_step_count(const gms_sim *sim);
+double      gms_sim_dt(const gms_sim *sim);
+/* Resolve and check everything, compute initial states, start multistep
+ * histories.  After this the configuration is fixed (but for run-time
+ * reconfiguration: attach/detach, method switches, component links). */
+int         gms_sim_link(gms_sim *sim);
+/* One executive cycle: environment -> propagation -> sensors ->
+ * controllers -> output and input buffers.  No allocation. */
+int         gms_sim_step(gms_sim *sim);
+
+/* ------------------------------------------------------------- frames */
+#define GMS_FRAME_INERTIAL   0
+#define GMS_FRAME_GEOGRAPHIC 1
+int         gms_frame_add(gms_sim *sim, const char *name);   /* id, or <0 */
+int         gms_frame_find(const gms_sim *sim, const char *name);
+int         gms_frame_count(const gms_sim *sim);
+const char *gms_frame_name(const gms_sim *sim, int frame);
+
+/* ---------------------------------------------------- transformations */
+enum gms_xclass {
+    GMS_XF_UNBOUND = 0,
+    GMS_XF_CONSTANT = 1,  /* class 1 */
+    GMS_XF_ATTITUDE = 2,  /* class 2: a body's rotational state */
+    GMS_XF_CG = 3,        /* class 3: constant rotation, translation = total CG */
+    GMS_XF_MODEL = 4,     /* class 4: updated by a math model */
+    GMS_XF_USING = 5,     /* class 5: declared from two transforms */
+    GMS_XF_INVERSE = 6,   /* generated inverse of another transform */
+    GMS_XF_CHAIN = 7      /* generated composition along a chain */
+};
+
+/* The value of a transform To A From B:
+ *   M   rotation, v_A = M v_B
+ *   d   position of A's origin in B coordinates; p_A = M (p_B - d)
+ *   w   angular velocity of A relative to B, in A components
+ *   dd  time derivative of d (B coordinates) */
+typedef struct gms_xf {
+    double M[9], d[3], w[3], dd[3];
+} gms_xf;
+
+int  gms_xform_declare(gms_sim *sim, const char *name, int to, int from);
+int  gms_xform_find(const gms_sim *sim, const char *name);
+/* class 1; d may be NULL (zero) */
+int  gms_xform_set_constant(gms_sim *sim, int xf, const double M[9], const double d[3]);
+/* class 3; d is the initial value until the mass summation forwards the CG */
+int  gms_xform_set_cg(gms_sim *sim, int xf, const double M[9], const double d[3]);
+/* class 5 from two declared transforms */
+int  gms_xform_set_using(gms_sim *sim, int xf, int p, int q);
+/* class 4: a model claims the transform and must update it */
+int  gms_xform_claim(gms_sim *sim, int xf, int model);
+int  gms_xform_update(gms_sim *sim, int xf, const gms_xf *value, double t);
+/* The transform To `to` From `from`: a declared one, its automatic inverse,
+ * or a chain composed automatically (shortest, ties by declaration order).
+ * May create the derived entry; call at link time.  Returns id or <0. */
+int  gms_xform_lookup(gms_sim *sim, int to, int from);
+/* Current value at time t, refreshed recursively by time tag; transforms
+ * whose tag is older are extrapolated with their rates.  NULL on error
+ * (message set).  The pointer is valid until the next call. */
+const gms_xf *gms_xform_eval(gms_sim *sim, int xf, double t);
+int  gms_xform_count(const gms_sim *sim);
+int  gms_xform_class(const gms_sim *sim, int xf);
+int  gms_xform_to(const gms_sim *sim, int xf);
+int  gms_xform_from(const gms_sim *sim, int xf);
+const char *gms_xform_name(const gms_sim *sim, int xf);
+/* describe how it is computed (for `gms check`) */
+void gms_xform_describe(const gms_sim *sim, int xf, char *buf, size_t n);
+/* applying a value */
+void gms_xf_vector(const gms_xf *x, const double vB[3], double vA[3]);
+void gms_xf_point(const gms_xf *x, const double pB[3], double pA[3]);
+/* point and its velocity as seen in A (transport theorem) */
+void gms_xf_point_vel(const gms_xf *x, const double pB[3], const double vB[3],
+                      double pA[3], double vA[3]);
+void gms_xf_inverse(const gms_xf *x, gms_xf *inv);
+/* c = a after b: a is To A From B, b is To B From C; c is To A From C */
+void gms_xf_compose(const gms_xf *a, const gms_xf *b, gms_xf *c);
+void gms_xf_identity(gms_xf *x);
+
+/* ----------------------------------------------------- integration */
+enum gms_method {
+    GMS_INTEG_NONE = -1,
+    GMS_INTEG_RECTANGULAR = 0,
+    GMS_INTEG_TRAPEZOIDAL = 1,
+    GMS_INTEG_RK4 = 2,
+    GMS_INTEG_COWELL = 3,
+    GMS_INTEG_COUNT
+};
+int         gms_integ_find(const char *name);        /* case-insensitive */
+const char *gms_integ_name(int method);
+int         gms_integ_order(int method);
+/* multistep start: 0 = high-order backward start (default), 1 = the
+ * paper's first-order backward step */
+int         gms_sim_set_start(gms_sim *sim, int paper_start);
+
+/* ------------------------------------------------------------- bodies */
+#define GMS_ROOT (-1)
+int  gms_body_add(gms_sim *sim, const char *name, int parent);
+int  gms_body_find(const gms_sim *sim, const char *name);
+int  gms_body_count(const gms_sim *sim);
+const char *gms_body_name(const gms_sim *sim, int body);
+int  gms_body_parent(const gms_sim *sim, int body);
+int  gms_body_first_child(const gms_sim *sim, int body);   /* GMS_ROOT: top level */
+int  gms_body_next_sibling(const gms_sim *sim, int body);
+/* translational state frame (non-rotating) and method; frame -1 bypasses */
+int  gms_body_set_tstate(gms_sim *sim, int body, int frame, int method);
+/* rotational state frame F (body axes, origin at CG) with the angular-rate
+ * method, and the quaternion reference frame R with its method */
+int  gms_body_set_rstate(gms_sim *sim, int body, int frame, int wmethod);
+int  gms_body_set_quat(gms_sim *sim, int body, int frame, int qmethod);
+/* initial conditions; init_frame -1 = the Tstate frame (pos/vel) or the
+ * Quat frame (attitude) */
+int  gms_body_set_init_frame(gms_sim *sim, int body, int frame);
+int  gms_body_set_pos(gms_sim *sim, int body, const double r[3]);
+int  gms_body_set_vel(gms_sim *sim, int body, const double v[3]);
+int  gms_body_set_angvel(gms_sim *sim, int body, const double w[3]);
+int  gms_body_set_euler(gms_sim *sim, int body, const gms_euler_seq *seq, const double ang[3]);
+int  gms_body_set_quat_ic(gms_sim *sim, int body, const double q[4]);
+/* switch methods at run time (between steps): no restart, no transient */
+int  gms_body_set_methods(gms_sim *sim, int body, int tmethod, int wmethod, int qmethod);
+void gms_body_methods(const gms_sim *sim, int body, int *tmethod, int *wmethod, int *qmethod);
+int  gms_body_tframe(const gms_sim *sim, int body);
+int  gms_body_rframe(const gms_sim *sim, int body);
+int  gms_body_qframe(const gms_sim *sim, int body);
+/* move a body in the hierarchy (parent GMS_ROOT = top level); refuses to
+ * make a body its own ancestor */
+int  gms_body_relink(gms_sim *sim, int body, int parent);
+
+/* The body's current state.  Bypassed parts are left untouched and the
+ * return value says which are valid: bit 0 translation, bit 1 rotation. */
+typedef struct gms_state {
+    double r[3], v[3];    /* CG in the Tstate frame */
+    double q[4];          /* Q_FR, q0 >= 0 */
+    double w[3];          /* rate of F relative to R, in F */
+} gms_state;
+int  gms_body_state(const gms_sim *sim, int body, gms_state *st);
+/* total mass properties as last summed (mass, CG in its structural frame,
+ * inertia about the CG in the summation axes) */
+int  gms_body_mass(const gms_sim *sim, int body, double *m, double cg[3], double J[9]);
+/* the totals used by the last derivative, in the summation frames */
+int  gms_body_force(const gms_sim *sim, int body, double f[3], double mom[3]);
+
+/* Docking: body a is rigidly attached to body b (b becomes its parent); the
+ * pair propagates as one composite with combined mass properties, linear
+ * and angular momentum conserved.  Detach splits it again. */
+int  gms_body_attach(gms_sim *sim, int a, int b);
+int  gms_body_detach(gms_sim *sim, int a);
+int  gms_body_attached_to(const gms_sim *sim, int a);  /* -1 when free */
+
+/* ---------------------------------------------------------- components */
+enum gms_comp_type { GMS_COMP_MASS = 1, GMS_COMP_FORCE = 2, GMS_COMP_MOMENT = 3 };
+/* summation elements (chain roots) */
+int  gms_body_set_mprop(gms_sim *sim, int body, const char *name, int frame);
+int  gms_body_set_fvect(gms_sim *sim, int body, const char *name, int frame);
+int  gms_body_set_mvect(gms_sim *sim, int body, const char *name, int frame);
+int  gms_body_mprop(const gms_sim *sim, int body);   /* root component id or -1 */
+int  gms_body_fvect(const gms_sim *sim, int body);
+int  gms_body_mvect(const gms_sim *sim, int body);
+/* allocate a component in `frame`; returns its id */
+int  gms_comp_alloc(gms_sim *sim, int type, const char *name, int frame);
+int  gms_comp_free(gms_sim *sim, int comp);
+/* link comp at the end of the chain whose root is `root`; types must match */
+int  gms_comp_link(gms_sim *sim, int root, int comp);
+int  gms_comp_unlink(gms_sim *sim, int comp);
+int  gms_comp_type(const gms_sim *sim, int comp);
+const char *gms_comp_name(const gms_sim *sim, int comp);
+int  gms_comp_frame(const gms_sim *sim, int comp);
+int  gms_comp_next(const gms_sim *sim, int comp);
+/* mass component: mass, CG in cg_frame (-1: the component's frame),
+ * inertia about its CG in the component's axes (J11,J22,J33,J12,J23,J31) */
+int  gms_comp_set_mass(gms_sim *sim, int comp, double m, const double cg[3],
+                       int cg_frame, const double J[6]);
+/* force or moment value in the component's frame; a force may carry its
+ * point of application (in the component's frame) or NULL */
+int  gms_comp_set_vector(gms_sim *sim, int comp, const double v[3], const double point[3]);
+/* direct pointers for models that update a component every cycle */
+double *gms_comp_vector(gms_sim *sim, int comp);
+double *gms_comp_point(gms_sim *sim, int comp);
+
+/* ------------------------------------------------------------- gravity */
+/* default Earth field; degree 0 = point mass, 2 = J2, up to 8 zonal */
+int  gms_gravity_set(gms_sim *sim, int on, int degree, double mu, double radius);
+int  gms_gravity_set_zonal(gms_sim *sim, int n, double Jn);
+void gms_gravity_get(const gms_sim *sim, int *on, int *degree, double *mu, double *radius);
+/* acceleration in geographic axes at geographic position r */
+void gms_gravity_accel(const gms_sim *sim, const double r[3], double a[3]);
+
+/* -------------------------------------------------------------- models */
+enum gms_model_kind { GMS_MODEL_ENV = 0, GMS_MODEL_SENSOR = 1, GMS_MODEL_CTRL = 2 };
+struct gms_scan;
+struct gms_printer;
+typedef struct gms_model gms_model;
+
+/* A model class: one table entry.  Every function receives the instance;
+ * the executive knows nothing else of it. */
+typedef struct gms_model_class {
+    const char *keyword;      /* e.g. "OrbRCS" (case-insensitive) */
+    int kind;                 /* enum gms_model_kind */
+    size_t size;              /* bytes of private state (zeroed at create) */
+    const char *summary;      /* one line, for `gms check` */
+    /* Reset: clear internal state to defaults */
+    void (*reset)(gms_model *m);
+    /* Initialize: decode one command line (the creating line or a
+     * continuation); read symbol parameters.  0 ok, -1 error recorded */
+    int (*init)(gms_model *m, struct gms_scan *line, int first);
+    /* Link: resolve names, allocate components, claim transforms; after the
+     * whole file is read.  0 ok, <0 with gms_model_error() set */
+    int (*link)(gms_model *m);
+    /* Start: after initial states are known, before the first cycle */
+    int (*start)(gms_model *m);
+    /* Update at time t (each cycle, or every `every` cycles) */
+    int (*update)(gms_model *m, double t);
+    /* Stage: environment models that depend on the state re-evaluate their
+     * components for an integrator stage of `body`; may be NULL */
+    int (*stage)(gms_model *m, int body, double t);
+    /* Print: human-readable state into the print file */
+    void (*print)(gms_model *m, FILE *out);
+    /* Input / Output: take inputs from / put outputs into the buffers */
+    int (*input)(gms_model *m);
+    int (*output)(gms_model *m);
+    /* named outputs: count and the i-th name; value pointers via outputs() */
+    int (*outputs)(gms_model *m, const char **names, const double **values, int max);
+    /* Command: a run-time parameter change `Set "inst" key value` */
+    int (*command)(gms_model *m, const char *key, double value);
+    /* free anything allocated in link */
+    void (*destroy)(gms_model *m);
+} gms_model_class;
+
+/* the built-in model table */
+const gms_model_class *gms_model_table_find(const char *keyword);
+const gms_model_class *gms_model_table_get(int i);   /* NULL past the end */
+
+int   gms_model_create(gms_sim *sim, const gms_model_class *cls, const char *name);
+int   gms_model_find(const gms_sim *sim, const char *name);
+int   gms_model_count(const gms_sim *sim);
+gms_model *gms_model_get(gms_sim *sim, int id);
+const char *gms_model_name(const gms_model *m);
+const gms_model_class *gms_model_class_of(const gms_model *m);
+void *gms_model_data(gms_model *m);
+gms_sim *gms_model_sim(gms_model *m);
+int   gms_model_id(const gms_model *m);
+/* run every k-th cycle (1 = every cycle) */
+int   gms_model_set_every(gms_model *m, int k);
+int   gms_model_every(const gms_model *m);
+/* environment models that have a stage function register for a body */
+int   gms_model_bind_body(gms_model *m, int body);
+/* record an error (link or run time); returns GMS_EINPUT or GMS_ERUN */
+int   gms_model_error(gms_model *m, int status, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+/* a seeded generator owned by the simulation: one stream per model */
+uint64_t gms_model_rand_u64(gms_model *m);
+double   gms_model_rand_normal(gms_model *m);
+double   gms_model_rand_uniform(gms_model *m);
+void     gms_model_rand_seed(gms_model *m, uint64_t seed);
+
+/* a symbol lookup the models use for their parameters at link time (the
+ * initialization processor installs it); returns 1 if defined */
+typedef int (*gms_param_fn)(void *ctx, const char *name, double *v);
+void gms_sim_set_params(gms_sim *sim, gms_param_fn fn, void *ctx);
+int  gms_sim_param(gms_sim *sim, const char *name, double *v);
+
+/* ------------------------------------------------------- named values */
+/* One naming scheme for logging, telemetry and event conditions:
+ * "<body or model instance>.<quantity>".  Returns a pointer to a double
+ * that stays valid and current after each cycle, or NULL. */
+const double *gms_sim_quantity(gms_sim *sim, const char *object, const char *field);
+
+#endif

@@ -1,0 +1,199 @@
+/* Math models: instances, the model table, the executive's calls, and the
+ * seeded random streams models draw from (paper, section 2). */
+#include "internal.h"
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+/* The model table: keyword -> class.  Adding a model = one source file in
+ * src/models/ and one line here. */
+extern const gms_model_class gms_model_orbrcs;
+extern const gms_model_class gms_model_radar;
+extern const gms_model_class gms_model_orbdap;
+extern const gms_model_class gms_model_orbguid;
+
+static const gms_model_class *const model_table[] = {
+#ifdef GMS_HAVE_ORBITER_MODELS
+    &gms_model_orbrcs,
+    &gms_model_radar,
+    &gms_model_orbdap,
+    &gms_model_orbguid,
+#endif
+    NULL,
+};
+
+const gms_model_class *gms_model_table_get(int i)
+{
+    if (i < 0 || i >= (int)(sizeof model_table / sizeof model_table[0])) return NULL;
+    return model_table[i];
+}
+
+const gms_model_class *gms_model_table_find(const char *kw)
+{
+    for (int i = 0; model_table[i]; i++)
+        if (strcasecmp(model_table[i]->keyword, kw) == 0) return model_table[i];
+    return NULL;
+}
+
+/* splitmix64 to seed, xoshiro256** to draw: small, fast, reproducible */
+static uint64_t splitmix(uint64_t *x)
+{
+    uint64_t z = (*x += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+}
+
+void gms_model_rand_seed(gms_model *m, uint64_t seed)
+{
+    uint64_t x = seed ^ ((uint64_t)m->id * 0xd1b54a32d192ed03ULL);
+    for (int i = 0; i < 4; i++) m->rng[i] = splitmix(&x);
+}
+
+static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+
+uint64_t gms_model_rand_u64(gms_model *m)
+{
+    uint64_t *s = m->rng;
+    uint64_t r = rotl(s[1] * 5, 7) * 9, t = s[1] << 17;
+    s[2] ^= s[0];
+    s[3] ^= s[1];
+    s[1] ^= s[2];
+    s[0] ^= s[3];
+    s[2] ^= t;
+    s[3] = rotl(s[3], 45);
+    return r;
+}
+
+double gms_model_rand_uniform(gms_model *m)
+{
+    return (double)(gms_model_rand_u64(m) >> 11) * (1.0 / 9007199254740992.0);
+}
+
+/* Box-Muller; one draw per call keeps the stream position simple */
+double gms_model_rand_normal(gms_model *m)
+{
+    double u1 = gms_model_rand_uniform(m), u2 = gms_model_rand_uniform(m);
+    if (u1 < 1e-300) u1 = 1e-300;
+    return sqrt(-2 * log(u1)) * cos(2 * GMS_PI * u2);
+}
+
+int gms_model_create(gms_sim *sim, const gms_model_class *cls, const char *name)
+{
+    if (!cls) return gms_err_(sim, GMS_EINPUT, "no model class");
+    if (!name || !*name) return gms_err_(sim, GMS_EINPUT, "empty model instance name");
+    if (strlen(name) >= GMS_NAME_MAX) return gms_err_(sim, GMS_EINPUT, "model name too long");
+    int n = gms_names_add(&sim->model_names, name);
+    if (n == -2) return gms_err_(sim, GMS_EINPUT, "model instance \"%s\" is already defined", name);
+    if (n < 0) return gms_err_(sim, GMS_ENOMEM, "out of memory");
+    gms_model **mm = gms_grow_(sim->model, &sim->model_cap, sim->nmodel + 1, sizeof *mm);
+    if (!mm) return gms_err_(sim, GMS_ENOMEM, "out of memory");
+    sim->model = mm;
+    gms_model *m = calloc(1, sizeof *m);
+    void *data = cls->size ? calloc(1, cls->size) : NULL;
+    if (!m || (cls->size && !data)) {
+        free(m);
+        free(data);
+        return gms_err_(sim, GMS_ENOMEM, "out of memory");
+    }
+    m->cls = cls;
+    m->sim = sim;
+    m->id = sim->nmodel;
+    m->name = n;
+    m->every = 1;
+    m->data = data;
+    gms_model_rand_seed(m, 0x67d5u);
+    sim->model[sim->nmodel++] = m;
+    if (cls->reset) cls->reset(m);
+    return m->id;
+}
+
+int gms_model_find(const gms_sim *sim, const char *name)
+{
+    int n = gms_names_find(&sim->model_names, name);
+    if (n < 0) return -1;
+    for (int i = 0; i < sim->nmodel; i++)
+        if (sim->model[i]->name == n) return i;
+    return -1;
+}
+
+int gms_model_count(const gms_sim *sim) { return sim->nmodel; }
+gms_model *gms_model_get(gms_sim *sim, int id) { return (id >= 0 && id < sim->nmodel) ? sim->model[id] : NULL; }
+const char *gms_model_name(const gms_model *m) { return m->sim->model_names.name[m->name]; }
+const gms_model_class *gms_model_class_of(const gms_model *m) { return m->cls; }
+void *gms_model_data(gms_model *m) { return m->data; }
+gms_sim *gms_model_sim(gms_model *m) { return m->sim; }
+int gms_model_id(const gms_model *m) { return m->id; }
+int gms_model_every(const gms_model *m) { return m->every; }
+
+int gms_model_set_every(gms_model *m, int k)
+{
+    if (k < 1) return gms_err_(m->sim, GMS_EINPUT, "model \"%s\": cycle multiple must be >= 1", gms_model_name(m));
+    m->every = k;
+    return 0;
+}
+
+int gms_model_bind_body(gms_model *m, int body)
+{
+    gms_sim *sim = m->sim;
+    if (body < 0 || body >= sim->nbody) return gms_err_(sim, GMS_EINPUT, "bad body id %d", body);
+    if (!m->cls->stage) return 0;
+    gms_body_rec *b = &sim->body[body];
+    for (int i = 0; i < b->nstage; i++)
+        if (b->stage_models[i] == m->id) return 0;
+    int *p = realloc(b->stage_models, (size_t)(b->nstage + 1) * sizeof *p);
+    if (!p) return gms_err_(sim, GMS_ENOMEM, "out of memory");
+    b->stage_models = p;
+    b->stage_models[b->nstage++] = m->id;
+    sim->order_dirty = 1;
+    return 0;
+}
+
+int gms_model_error(gms_model *m, int status, const char *fmt, ...)
+{
+    char msg[768];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    if (status == GMS_ERUN)
+        return gms_err_(m->sim, status, "t=%.17g: model \"%s\": %s", gms_sim_time(m->sim), gms_model_name(m), msg);
+    return gms_err_(m->sim, status, "model \"%s\": %s", gms_model_name(m), msg);
+}
+
+void gms_model_free_all_(gms_sim *sim)
+{
+    for (int i = 0; i < sim->nmodel; i++) {
+        gms_model *m = sim->model[i];
+        if (m->cls->destroy) m->cls->destroy(m);
+        free(m->data);
+        free(m);
+    }
+    free(sim->model);
+    sim->model = NULL;
+    sim->nmodel = 0;
+}
+
+/* Run one class of models in declaration order; kind -1 is the buffers
+ * phase (Output, then Input).  A model runs on cycles that are multiples of
+ * its `every`. */
+int gms_model_run_(gms_sim *sim, int kind)
+{
+    double t = gms_sim_time(sim);
+    for (int i = 0; i < sim->nmodel; i++) {
+        gms_model *m = sim->model[i];
+        int rc = 0;
+        if (kind < 0) {
+            if (m->cls->output) rc = m->cls->output(m);
+            if (!rc && m->cls->input) rc = m->cls->input(m);
+        } else if (m->cls->kind == kind && m->cls->update) {
+            /* environment models run at the start of the cycle (step n),
+             * sensors and controllers after propagation (step n+1) */
+            if (sim->step % m->every) continue;
+            rc = m->cls->update(m, t);
+        }
+        if (rc) return rc < 0 ? rc : GMS_ERUN;
+    }
+    return 0;
+}

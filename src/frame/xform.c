@@ -1,0 +1,699 @@
+/* Frames and the transformation processor (paper, section 6).
+ *
+ * A transform To A From B holds M (B->A rotation), d (A's origin in B), w
+ * (rate of A relative to B, in A) and dd (rate of d).  Primitive transforms
+ * (classes 1-4) carry a value and a time tag; derived ones (class 5, the
+ * generated inverses and chains) are recomputed from their components when
+ * a component changed since, recursively, as the paper describes. */
+#include "internal.h"
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* ------------------------------------------------------------ values */
+void gms_xf_identity(gms_xf *x)
+{
+    memset(x, 0, sizeof *x);
+    gms_m3_identity(x->M);
+}
+
+void gms_xf_vector(const gms_xf *x, const double vB[3], double vA[3])
+{
+    gms_m3_vec(vA, x->M, vB);
+}
+
+void gms_xf_point(const gms_xf *x, const double pB[3], double pA[3])
+{
+    double t[3];
+    gms_v3_sub(t, pB, x->d);
+    gms_m3_vec(pA, x->M, t);
+}
+
+/* p_A = M (p_B - d);  dp_A/dt = M (v_B - dd) - w x p_A  (transport theorem) */
+void gms_xf_point_vel(const gms_xf *x, const double pB[3], const double vB[3],
+                      double pA[3], double vA[3])
+{
+    double t[3], pa[3], wxp[3];
+    gms_v3_sub(t, pB, x->d);
+    gms_m3_vec(pa, x->M, t);
+    gms_v3_sub(t, vB, x->dd);
+    gms_m3_vec(vA, x->M, t);
+    gms_v3_cross(wxp, x->w, pa);
+    gms_v3_sub(vA, vA, wxp);
+    gms_v3_copy(pA, pa);
+}
+
+/* M' = M^T, d' = -M d, w' = -M^T w, dd' = w x (M d) - M dd */
+void gms_xf_inverse(const gms_xf *x, gms_xf *inv)
+{
+    gms_xf r;
+    double md[3], t[3];
+    gms_m3_transpose(r.M, x->M);
+    gms_m3_vec(md, x->M, x->d);
+    gms_v3_scale(r.d, md, -1.0);
+    gms_m3_tvec(t, x->M, x->w);
+    gms_v3_scale(r.w, t, -1.0);
+    gms_v3_cross(t, x->w, md);
+    gms_m3_vec(r.dd, x->M, x->dd);
+    gms_v3_sub(r.dd, t, r.dd);
+    *inv = r;
+}
+
+/* a: To A From B, b: To B From C.
+ * M_AC = M_AB M_BC, d_AC = d_BC + M_BC^T d_AB, w_AC = w_AB + M_AB w_BC,
+ * dd_AC = dd_BC + M_BC^T (w_BC x d_AB + dd_AB). */
+void gms_xf_compose(const gms_xf *a, const gms_xf *b, gms_xf *c)
+{
+    gms_xf r;
+    double t[3], u[3];
+    gms_m3_mul(r.M, a->M, b->M);
+    gms_m3_tvec(t, b->M, a->d);
+    gms_v3_add(r.d, b->d, t);
+    gms_m3_vec(t, a->M, b->w);
+    gms_v3_add(r.w, a->w, t);
+    gms_v3_cross(t, b->w, a->d);
+    gms_v3_add(t, t, a->dd);
+    gms_m3_tvec(u, b->M, t);
+    gms_v3_add(r.dd, b->dd, u);
+    *c = r;
+}
+
+/* ------------------------------------------------------------ frames */
+int gms_frame_add(gms_sim *sim, const char *name)
+{
+    if (!name || !*name) return gms_err_(sim, GMS_EINPUT, "empty frame name");
+    if (strlen(name) >= GMS_NAME_MAX) return gms_err_(sim, GMS_EINPUT, "frame name too long");
+    int id = gms_names_add(&sim->frame_names, name);
+    if (id == -2) return gms_err_(sim, GMS_EINPUT, "frame \"%s\" is already declared", name);
+    if (id < 0) return gms_err_(sim, GMS_ENOMEM, "out of memory");
+    gms_frame_rec *f = gms_grow_(sim->frame, &sim->frame_cap, id + 1, sizeof *f);
+    if (!f) return gms_err_(sim, GMS_ENOMEM, "out of memory");
+    sim->frame = f;
+    f[id].body = -1;
+    return id;
+}
+
+int gms_frame_find(const gms_sim *sim, const char *name)
+{
+    return gms_names_find(&sim->frame_names, name);
+}
+int gms_frame_count(const gms_sim *sim) { return sim->frame_names.n; }
+const char *gms_frame_name(const gms_sim *sim, int f)
+{
+    return (f >= 0 && f < sim->frame_names.n) ? sim->frame_names.name[f] : "(none)";
+}
+
+/* ------------------------------------------------------ (to,from) index */
+static uint32_t pair_hash(int to, int from)
+{
+    uint64_t k = ((uint64_t)(uint32_t)to << 32) | (uint32_t)from;
+    k ^= k >> 33;
+    k *= 0xff51afd7ed558ccdULL;
+    k ^= k >> 33;
+    return (uint32_t)k;
+}
+
+static int index_find(const gms_sim *sim, int to, int from)
+{
+    if (!sim->xf_hcap) return -1;
+    uint32_t m = (uint32_t)sim->xf_hcap - 1, i = pair_hash(to, from) & m;
+    for (;; i = (i + 1) & m) {
+        int e = sim->xf_index[i];
+        if (!e) return -1;
+        if (sim->xf[e - 1].to == to && sim->xf[e - 1].from == from) return e - 1;
+    }
+}
+
+static int index_rebuild(gms_sim *sim, int hcap)
+{
+    int *h = calloc((size_t)hcap, sizeof *h);
+    if (!h) return -1;
+    uint32_t m = (uint32_t)hcap - 1;
+    for (int k = 0; k < sim->nxf; k++) {
+        uint32_t i = pair_hash(sim->xf[k].to, sim->xf[k].from) & m;
+        while (h[i]) {
+            int e = h[i] - 1;
+            /* keep the first (declared) entry for a pair */
+            if (sim->xf[e].to == sim->xf[k].to && sim->xf[e].from == sim->xf[k].from) break;
+            i = (i + 1) & m;
+        }
+        if (!h[i]) h[i] = k + 1;
+    }
+    free(sim->xf_index);
+    sim->xf_index = h;
+    sim->xf_hcap = hcap;
+    return 0;
+}
+
+int gms_xform_init_(gms_sim *sim)
+{
+    return index_rebuild(sim, 64) ? GMS_ENOMEM : 0;
+}
+
+void gms_xform_free_(gms_sim *sim)
+{
+    free(sim->xf);
+    free(sim->xf_index);
+    free(sim->bfs_prev);
+    free(sim->bfs_queue);
+    free(sim->bfs_edge);
+    sim->xf = NULL;
+    sim->xf_index = NULL;
+    sim->bfs_prev = sim->bfs_queue = sim->bfs_edge = NULL;
+}
+
+static int new_xform(gms_sim *sim, int to, int from, int cls)
+{
+    gms_xform_rec *x = gms_grow_(sim->xf, &sim->xf_cap, sim->nxf + 1, sizeof *x);
+    if (!x) return gms_err_(sim, GMS_ENOMEM, "out of memory");
+    sim->xf = x;
+    int id = sim->nxf++;
+    gms_xform_rec *r = &sim->xf[id];
+    memset(r, 0, sizeof *r);
+    r->name = -1;
+    r->to = to;
+    r->from = from;
+    r->cls = cls;
+    r->body = r->model = -1;
+    r->t = -INFINITY;
+    gms_xf_identity(&r->v);
+    if (sim->nxf * 2 > sim->xf_hcap) {
+        if (index_rebuild(sim, sim->xf_hcap * 2)) return gms_err_(sim, GMS_ENOMEM, "out of memory");
+    } else if (index_find(sim, to, from) < 0) {
+        uint32_t m = (uint32_t)sim->xf_hcap - 1, i = pair_hash(to, from) & m;
+        while (sim->xf_index[i]) i = (i + 1) & m;
+        sim->xf_index[i] = id + 1;
+    }
+    return id;
+}
+
+static int valid_frame(const gms_sim *sim, int f) { return f >= 0 && f < sim->frame_names.n; }
+static int valid_xf(const gms_sim *sim, int x) { return x >= 0 && x < sim->nxf; }
+
+int gms_xform_declare(gms_sim *sim, const char *name, int to, int from)
+{
+    if (!valid_frame(sim, to) || !valid_frame(sim, from))
+        return gms_err_(sim, GMS_EINPUT, "transform \"%s\": unknown frame", name ? name : "");
+    if (to == from)
+        return gms_err_(sim, GMS_EINPUT, "transform \"%s\" relates frame \"%s\" to itself",
+                        name ? name : "", gms_frame_name(sim, to));
+    int old = index_find(sim, to, from);
+    if (old >= 0 && sim->xf[old].name >= 0)
+        return gms_err_(sim, GMS_EINPUT, "transform \"%s\" duplicates \"%s\" (both To \"%s\" From \"%s\")",
+                        name ? name : "", sim->xf_names.name[sim->xf[old].name],
+                        gms_frame_name(sim, to), gms_frame_name(sim, from));
+    if (name && gms_names_find(&sim->xf_names, name) >= 0)
+        return gms_err_(sim, GMS_EINPUT, "transform \"%s\" is already declared", name);
+    int id = new_xform(sim, to, from, GMS_XF_UNBOUND);
+    if (id < 0) return id;
+    if (name) {
+        int n = gms_names_add(&sim->xf_names, name);
+        if (n < 0) return gms_err_(sim, GMS_ENOMEM, "out of memory");
+        sim->xf[id].name = n;
+    }
+    return id;
+}
+
+int gms_xform_find(const gms_sim *sim, const char *name)
+{
+    int n = gms_names_find(&sim->xf_names, name);
+    if (n < 0) return -1;
+    for (int i = 0; i < sim->nxf; i++)
+        if (sim->xf[i].name == n) return i;
+    return -1;
+}
+
+int gms_xform_count(const gms_sim *sim) { return sim->nxf; }
+int gms_xform_class(const gms_sim *sim, int x) { return valid_xf(sim, x) ? sim->xf[x].cls : -1; }
+int gms_xform_to(const gms_sim *sim, int x) { return valid_xf(sim, x) ? sim->xf[x].to : -1; }
+int gms_xform_from(const gms_sim *sim, int x) { return valid_xf(sim, x) ? sim->xf[x].from : -1; }
+const char *gms_xform_name(const gms_sim *sim, int x)
+{
+    if (!valid_xf(sim, x) || sim->xf[x].name < 0) return NULL;
+    return sim->xf_names.name[sim->xf[x].name];
+}
+
+/* Matrices from files: an error beyond 1e-6, else corrected to the nearest
+ * rotation (conventions.md).  Returns the size of the correction. */
+static int check_rotation(gms_sim *sim, const double M[9], double out[9], double *corr)
+{
+    double e = gms_m3_orth_error(M);
+    double det = gms_m3_det(M);
+    if (!(e <= 1e-6) || !(det > 0))
+        return gms_err_(sim, GMS_EINPUT,
+                        "matrix is not a rotation (max|M'M - I| = %.3g, det = %.6g)", e, det);
+    if (gms_m3_nearest_rotation(out, M))
+        return gms_err_(sim, GMS_EINPUT, "matrix is not a rotation");
+    double c = 0;
+    for (int i = 0; i < 9; i++) c = fmax(c, fabs(out[i] - M[i]));
+    *corr = c;
+    return 0;
+}
+
+static int set_fixed(gms_sim *sim, int x, const double M[9], const double d[3], int cls)
+{
+    if (!valid_xf(sim, x)) return gms_err_(sim, GMS_EINPUT, "bad transform id %d", x);
+    gms_xform_rec *r = &sim->xf[x];
+    if (r->cls != GMS_XF_UNBOUND && r->cls != cls)
+        return gms_err_(sim, GMS_EINPUT, "transform \"%s\" is already constructed",
+                        gms_xform_name(sim, x) ? gms_xform_name(sim, x) : "");
+    double R[9], corr = 0;
+    int rc = check_rotation(sim, M, R, &corr);
+    if (rc) return rc;
+    gms_xf_identity(&r->v);
+    gms_m3_copy(r->v.M, R);
+    if (d) gms_v3_copy(r->v.d, d);
+    r->cls = cls;
+    r->bound = 1;
+    r->t = sim->t0;
+    r->stamp = ++sim->clock;
+    r->corrected = corr;
+    return 0;
+}
+
+int gms_xform_set_constant(gms_sim *sim, int x, const double M[9], const double d[3])
+{
+    return set_fixed(sim, x, M, d, GMS_XF_CONSTANT);
+}
+
+int gms_xform_set_cg(gms_sim *sim, int x, const double M[9], const double d[3])
+{
+    return set_fixed(sim, x, M, d, GMS_XF_CG);
+}
+
+int gms_xform_set_using(gms_sim *sim, int x, int p, int q)
+{
+    if (!valid_xf(sim, x) || !valid_xf(sim, p) || !valid_xf(sim, q))
+        return gms_err_(sim, GMS_EINPUT, "bad transform id");
+    if (p == x || q == x)
+        return gms_err_(sim, GMS_EINPUT, "transform \"%s\" is constructed using itself",
+                        gms_xform_name(sim, x) ? gms_xform_name(sim, x) : "");
+    gms_xform_rec *r = &sim->xf[x];
+    if (r->cls != GMS_XF_UNBOUND)
+        return gms_err_(sim, GMS_EINPUT, "transform is already constructed");
+    r->cls = GMS_XF_USING;
+    r->ncomp = 2;
+    r->comp[0] = p;
+    r->comp[1] = q;
+    r->depth = -1;   /* resolved at link */
+    return 0;
+}
+
+int gms_xform_claim(gms_sim *sim, int x, int model)
+{
+    if (!valid_xf(sim, x)) return gms_err_(sim, GMS_EINPUT, "bad transform id %d", x);
+    gms_xform_rec *r = &sim->xf[x];
+    if (r->cls != GMS_XF_UNBOUND && !(r->cls == GMS_XF_MODEL && r->model == model))
+        return gms_err_(sim, GMS_EINPUT, "transform \"%s\" is already computed otherwise (class %d)",
+                        gms_xform_name(sim, x) ? gms_xform_name(sim, x) : "", r->cls);
+    r->cls = GMS_XF_MODEL;
+    r->model = model;
+    return 0;
+}
+
+int gms_xform_set_value_(gms_sim *sim, int x, const gms_xf *v, double t)
+{
+    gms_xform_rec *r = &sim->xf[x];
+    r->v = *v;
+    r->t = t;
+    r->bound = 1;
+    r->stamp = ++sim->clock;
+    return 0;
+}
+
+int gms_xform_update(gms_sim *sim, int x, const gms_xf *v, double t)
+{
+    if (!valid_xf(sim, x) || sim->xf[x].cls != GMS_XF_MODEL)
+        return gms_err_(sim, GMS_ERUN, "transform %d is not model-updated", x);
+    return gms_xform_set_value_(sim, x, v, t);
+}
+
+/* ------------------------------------------------------------ lookup */
+static int is_derived(int cls)
+{
+    return cls == GMS_XF_USING || cls == GMS_XF_INVERSE || cls == GMS_XF_CHAIN;
+}
+
+/* usable as an edge: a primitive that will have a value, or a resolved
+ * derived transform */
+static int usable(const gms_xform_rec *r)
+{
+    if (r->cls == GMS_XF_UNBOUND) return 0;
+    if (is_derived(r->cls)) return r->depth >= 0;
+    return 1;
+}
+
+static int component_depth(const gms_sim *sim, int c)
+{
+    const gms_xform_rec *r = &sim->xf[c];
+    return is_derived(r->cls) ? r->depth : 0;
+}
+
+static int make_inverse(gms_sim *sim, int of)
+{
+    int id = new_xform(sim, sim->xf[of].from, sim->xf[of].to, GMS_XF_INVERSE);
+    if (id < 0) return id;
+    gms_xform_rec *r = &sim->xf[id];
+    r->ncomp = 1;
+    r->comp[0] = of;
+    r->inv[0] = 1;
+    r->depth = component_depth(sim, of) + 1;
+    return id;
+}
+
+/* Breadth-first search over usable primitive edges from `from` to `to`;
+ * edges are visited in declaration order, so ties go to the earliest. */
+static int find_chain(gms_sim *sim, int to, int from, int exclude, int *comp, unsigned char *inv)
+{
+    int nf = sim->frame_names.n;
+    free(sim->bfs_prev);
+    free(sim->bfs_queue);
+    free(sim->bfs_edge);
+    sim->bfs_prev = malloc((size_t)nf * sizeof(int));
+    sim->bfs_queue = malloc((size_t)nf * sizeof(int));
+    sim->bfs_edge = malloc((size_t)nf * sizeof(int));
+    /* adjacency by scanning all transforms per frame would be O(F*T);
+     * build a CSR adjacency once per search instead */
+    int *deg = calloc((size_t)nf + 1, sizeof(int));
+    int nedge = 0;
+    if (!sim->bfs_prev || !sim->bfs_queue || !sim->bfs_edge || !deg) {
+        free(deg);
+        return gms_err_(sim, GMS_ENOMEM, "out of memory");
+    }
+    for (int i = 0; i < sim->nxf; i++) {
+        const gms_xform_rec *r = &sim->xf[i];
+        if (i == exclude || !usable(r) || r->cls == GMS_XF_INVERSE || r->cls == GMS_XF_CHAIN) continue;
+        deg[r->to + 1]++;
+        deg[r->from + 1]++;
+        nedge += 2;
+    }
+    for (int f = 0; f < nf; f++) deg[f + 1] += deg[f];
+    int *adj = malloc((size_t)(nedge ? nedge : 1) * sizeof(int));
+    int *fill = calloc((size_t)nf, sizeof(int));
+    if (!adj || !fill) {
+        free(deg);
+        free(adj);
+        free(fill);
+        return gms_err_(sim, GMS_ENOMEM, "out of memory");
+    }
+    for (int i = 0; i < sim->nxf; i++) {
+        const gms_xform_rec *r = &sim->xf[i];
+        if (i == exclude || !usable(r) || r->cls == GMS_XF_INVERSE || r->cls == GMS_XF_CHAIN) continue;
+        /* edge from->to uses i forward (+), to->from uses it inverted (-) */
+        adj[deg[r->from] + fill[r->from]++] = 2 * i;
+        adj[deg[r->to] + fill[r->to]++] = 2 * i + 1;
+    }
+    for (int f = 0; f < nf; f++) sim->bfs_prev[f] = -2;
+    int qh = 0, qt = 0;
+    sim->bfs_queue[qt++] = from;
+    sim->bfs_prev[from] = -1;
+    while (qh < qt && sim->bfs_prev[to] == -2) {
+        int f = sim->bfs_queue[qh++];
+        for (int k = deg[f]; k < deg[f + 1]; k++) {
+            int e = adj[k], x = e / 2;
+            int g = (e & 1) ? sim->xf[x].from : sim->xf[x].to;
+            if (sim->bfs_prev[g] != -2) continue;
+            sim->bfs_prev[g] = f;
+            sim->bfs_edge[g] = e;
+            sim->bfs_queue[qt++] = g;
+        }
+    }
+    free(deg);
+    free(adj);
+    free(fill);
+    if (sim->bfs_prev[to] == -2) return 0;
+    /* walk back: hops from `to` toward `from`, stored first-applied last */
+    int n = 0, f = to, tmp[GMS_CHAIN_MAX];
+    unsigned char tinv[GMS_CHAIN_MAX];
+    while (f != from) {
+        if (n == GMS_CHAIN_MAX)
+            return gms_err_(sim, GMS_EINPUT, "transform chain from \"%s\" to \"%s\" is longer than %d",
+                            gms_frame_name(sim, from), gms_frame_name(sim, to), GMS_CHAIN_MAX);
+        int e = sim->bfs_edge[f];
+        tmp[n] = e / 2;
+        tinv[n] = (unsigned char)(e & 1);
+        n++;
+        f = sim->bfs_prev[f];
+    }
+    /* comp[0] is applied last (outermost, To `to`) */
+    for (int i = 0; i < n; i++) {
+        comp[i] = tmp[i];
+        inv[i] = tinv[i];
+    }
+    return n;
+}
+
+static int make_chain(gms_sim *sim, int into, int to, int from)
+{
+    int comp[GMS_CHAIN_MAX];
+    unsigned char inv[GMS_CHAIN_MAX];
+    int n = find_chain(sim, to, from, into, comp, inv);
+    if (n <= 0) return n;
+    int id = into;
+    if (id < 0) {
+        id = new_xform(sim, to, from, GMS_XF_CHAIN);
+        if (id < 0) return id;
+    }
+    gms_xform_rec *r = &sim->xf[id];
+    r->cls = GMS_XF_CHAIN;
+    r->ncomp = n;
+    int depth = 0;
+    for (int i = 0; i < n; i++) {
+        r->comp[i] = comp[i];
+        r->inv[i] = inv[i];
+        int d = component_depth(sim, comp[i]);
+        if (d > depth) depth = d;
+    }
+    r->depth = depth + 1;
+    r->auto_chain = 1;
+    return id;
+}
+
+int gms_xform_lookup(gms_sim *sim, int to, int from)
+{
+    if (!valid_frame(sim, to) || !valid_frame(sim, from))
+        return gms_err_(sim, GMS_EINPUT, "transform lookup: bad frame");
+    if (to == from) {
+        if (sim->xf_ident < 0) {
+            int id = new_xform(sim, -1, -1, GMS_XF_CONSTANT);
+            if (id < 0) return id;
+            sim->xf[id].bound = 1;
+            sim->xf_ident = id;
+        }
+        return sim->xf_ident;
+    }
+    int id = index_find(sim, to, from);
+    if (id >= 0 && usable(&sim->xf[id])) return id;
+    int rev = index_find(sim, from, to);
+    if (rev >= 0 && usable(&sim->xf[rev])) {
+        /* a generated inverse of rev may already exist */
+        for (int i = 0; i < sim->nxf; i++)
+            if (sim->xf[i].cls == GMS_XF_INVERSE && sim->xf[i].comp[0] == rev) return i;
+        return make_inverse(sim, rev);
+    }
+    for (int i = 0; i < sim->nxf; i++)
+        if (sim->xf[i].cls == GMS_XF_CHAIN && sim->xf[i].name < 0 && sim->xf[i].to == to &&
+            sim->xf[i].from == from)
+            return i;
+    int c = make_chain(sim, -1, to, from);
+    if (c < 0) return c;
+    if (c == 0)
+        return gms_err_(sim, GMS_EINPUT, "no transform relates frame \"%s\" to frame \"%s\"",
+                        gms_frame_name(sim, from), gms_frame_name(sim, to));
+    return c;
+}
+
+/* Work out which products and inverses of P and Q give To A From B. */
+static int resolve_using(gms_sim *sim, int x)
+{
+    gms_xform_rec *r = &sim->xf[x];
+    int p = r->comp[0], q = r->comp[1];
+    if (!usable(&sim->xf[p]) || !usable(&sim->xf[q])) return 1;  /* not yet */
+    int ends[2][2][2];  /* [which][inverted] -> {to, from} */
+    for (int k = 0; k < 2; k++) {
+        int c = k ? q : p;
+        ends[k][0][0] = sim->xf[c].to;
+        ends[k][0][1] = sim->xf[c].from;
+        ends[k][1][0] = sim->xf[c].from;
+        ends[k][1][1] = sim->xf[c].to;
+    }
+    for (int order = 0; order < 2; order++)
+        for (int i1 = 0; i1 < 2; i1++)
+            for (int i2 = 0; i2 < 2; i2++) {
+                int outer = order ? 1 : 0, inner = order ? 0 : 1;
+                int io = order ? i2 : i1, ii = order ? i1 : i2;
+                const int *o = ends[outer][io], *in = ends[inner][ii];
+                if (o[0] == r->to && o[1] == in[0] && in[1] == r->from) {
+                    int co = outer ? q : p, ci = inner ? q : p;
+                    r->comp[0] = co;
+                    r->inv[0] = (unsigned char)io;
+                    r->comp[1] = ci;
+                    r->inv[1] = (unsigned char)ii;
+                    int d = component_depth(sim, co), e = component_depth(sim, ci);
+                    r->depth = (d > e ? d : e) + 1;
+                    if (r->depth > GMS_XF_DEPTH)
+                        return gms_err_(sim, GMS_EINPUT, "transform \"%s\": composition deeper than %d",
+                                        gms_xform_name(sim, x), GMS_XF_DEPTH);
+                    return 0;
+                }
+            }
+    return gms_err_(sim, GMS_EINPUT,
+                    "transform \"%s\" (To \"%s\" From \"%s\") cannot be made from \"%s\" and \"%s\": "
+                    "no product of them or their inverses relates these frames",
+                    gms_xform_name(sim, x), gms_frame_name(sim, r->to), gms_frame_name(sim, r->from),
+                    gms_xform_name(sim, p) ? gms_xform_name(sim, p) : "?",
+                    gms_xform_name(sim, q) ? gms_xform_name(sim, q) : "?");
+}
+
+/* Resolve Using composites until no progress; those left refer to each
+ * other (or to something unresolvable) and are reported. */
+int gms_xform_resolve_using_(gms_sim *sim, int final)
+{
+    for (;;) {
+        int progress = 0, pending = -1;
+        for (int i = 0; i < sim->nxf; i++) {
+            gms_xform_rec *r = &sim->xf[i];
+            if (r->cls != GMS_XF_USING || r->depth >= 0) continue;
+            int rc = resolve_using(sim, i);
+            if (rc < 0) return rc;
+            if (rc == 0) progress = 1;
+            else pending = i;
+        }
+        if (pending < 0) return 0;
+        if (!progress) {
+            if (!final) return 0;
+            return gms_err_(sim, GMS_EINPUT,
+                            "transform \"%s\" cannot be resolved: its components refer back to it "
+                            "or are never computed",
+                            gms_xform_name(sim, pending));
+        }
+    }
+}
+
+/* Declared transforms nothing computes: compose from a chain, or error. */
+int gms_xform_resolve_unbound_(gms_sim *sim)
+{
+    int rc = gms_xform_resolve_using_(sim, 0);
+    if (rc) return rc;
+    for (int i = 0; i < sim->nxf; i++) {
+        if (sim->xf[i].cls != GMS_XF_UNBOUND) continue;
+        int c = make_chain(sim, i, sim->xf[i].to, sim->xf[i].from);
+        if (c < 0) return c;
+        if (c == 0)
+            return gms_err_(sim, GMS_EINPUT,
+                            "nothing computes transform \"%s\" (To \"%s\" From \"%s\"): no body has "
+                            "Rstate \"%s\" with Quat \"%s\", no model updates it, no Construct, and no "
+                            "chain of other transforms relates the frames",
+                            gms_xform_name(sim, i), gms_frame_name(sim, sim->xf[i].to),
+                            gms_frame_name(sim, sim->xf[i].from), gms_frame_name(sim, sim->xf[i].to),
+                            gms_frame_name(sim, sim->xf[i].from));
+        rc = gms_xform_resolve_using_(sim, 0);
+        if (rc) return rc;
+    }
+    return gms_xform_resolve_using_(sim, 1);
+}
+
+int gms_xform_link_(gms_sim *sim)
+{
+    (void)sim;
+    return 0;
+}
+
+/* ------------------------------------------------------------ refresh */
+static uint64_t dep_stamp(const gms_sim *sim, int x, int depth)
+{
+    const gms_xform_rec *r = &sim->xf[x];
+    if (!is_derived(r->cls) || depth > GMS_XF_DEPTH) return r->stamp;
+    uint64_t s = 0;
+    for (int i = 0; i < r->ncomp; i++) {
+        uint64_t c = dep_stamp(sim, r->comp[i], depth + 1);
+        if (c > s) s = c;
+    }
+    return s;
+}
+
+static const gms_xf *eval_rec(gms_sim *sim, int x, double t, int depth)
+{
+    gms_xform_rec *r = &sim->xf[x];
+    if (depth > GMS_XF_DEPTH) {
+        gms_err_(sim, GMS_ERUN, "transform composition deeper than %d (a cycle?)", GMS_XF_DEPTH);
+        return NULL;
+    }
+    if (!is_derived(r->cls)) {
+        if (!r->bound) {
+            gms_err_(sim, GMS_ERUN, "transform \"%s\" (To \"%s\" From \"%s\") has no value yet",
+                     gms_xform_name(sim, x) ? gms_xform_name(sim, x) : "(generated)",
+                     gms_frame_name(sim, r->to), gms_frame_name(sim, r->from));
+            return NULL;
+        }
+        double dt = t - r->t;
+        if (r->cls == GMS_XF_CONSTANT || dt == 0.0 || !isfinite(dt)) return &r->v;
+        /* extrapolate with the carried rates: the frame turns by |w| dt
+         * about w, the origin moves by dd dt */
+        r->scratch = r->v;
+        double wn = gms_v3_norm(r->v.w);
+        if (wn > 0) {
+            double ax[3], R[9];
+            gms_v3_scale(ax, r->v.w, 1.0 / wn);
+            gms_m3_axis_angle(R, ax, wn * dt);
+            gms_m3_mul(r->scratch.M, R, r->v.M);
+        }
+        gms_v3_axpy(r->scratch.d, r->v.d, dt, r->v.dd);
+        return &r->scratch;
+    }
+    if (r->depth < 0) {
+        gms_err_(sim, GMS_ERUN, "transform \"%s\" is not resolved",
+                 gms_xform_name(sim, x) ? gms_xform_name(sim, x) : "(generated)");
+        return NULL;
+    }
+    uint64_t dep = dep_stamp(sim, x, depth);
+    if (r->bound && r->t == t && r->dep == dep) return &r->v;
+    /* compose innermost first: comp[ncomp-1] is applied first */
+    gms_xf acc, c;
+    for (int i = r->ncomp - 1; i >= 0; i--) {
+        const gms_xf *v = eval_rec(sim, r->comp[i], t, depth + 1);
+        if (!v) return NULL;
+        if (r->inv[i]) gms_xf_inverse(v, &c);
+        else c = *v;
+        if (i == r->ncomp - 1) acc = c;
+        else gms_xf_compose(&c, &acc, &acc);
+    }
+    r->v = acc;
+    r->t = t;
+    r->dep = dep;
+    r->bound = 1;
+    return &r->v;
+}
+
+const gms_xf *gms_xform_eval(gms_sim *sim, int x, double t)
+{
+    if (!valid_xf(sim, x)) {
+        gms_err_(sim, GMS_ERUN, "bad transform id %d", x);
+        return NULL;
+    }
+    return eval_rec(sim, x, t, 0);
+}
+
+void gms_xform_describe(const gms_sim *sim, int x, char *buf, size_t n)
+{
+    const gms_xform_rec *r = &sim->xf[x];
+    size_t k = 0;
+    buf[0] = 0;
+#define OUT(...) do { if (k < n) k += (size_t)snprintf(buf + k, n - k, __VA_ARGS__); } while (0)
+    switch (r->cls) {
+    case GMS_XF_CONSTANT: OUT("constant"); break;
+    case GMS_XF_ATTITUDE: OUT("attitude of body \"%s\"", gms_body_name(sim, r->body)); break;
+    case GMS_XF_CG: OUT("constant rotation, translation = CG of body \"%s\"", gms_body_name(sim, r->body)); break;
+    case GMS_XF_MODEL: OUT("updated by model \"%s\"", r->model >= 0 && r->model < sim->nmodel ?
+                               gms_model_name(sim->model[r->model]) : "?"); break;
+    case GMS_XF_UNBOUND: OUT("unbound"); break;
+    default:
+        OUT("%s", r->auto_chain ? "automatic chain: " : "");
+        for (int i = 0; i < r->ncomp; i++) {
+            const char *nm = gms_xform_name(sim, r->comp[i]);
+            OUT("%s\"%s\"%s", i ? " * " : "", nm ? nm : "(generated)", r->inv[i] ? "^-1" : "");
+        }
+    }
+    if (r->corrected > 0) OUT(" (matrix corrected to the nearest rotation by %.2g)", r->corrected);
+#undef OUT
+}

@@ -1,0 +1,858 @@
+/* The preprocessor (paper, section 7, level 1; language.md "Preprocessor"):
+ * object-like macros with command-line precedence, conditionals, includes,
+ * #error / #warning.  Output: one logical command line at a time, macro
+ * replacements bracketed by PP_MBEGIN / PP_MEND marker tokens so that the
+ * expression parser can bind a replacement as one operand and diagnostics
+ * can name the expansion chain. */
+#include "init/pp_impl.h"
+#include <errno.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+typedef struct pp_macro {
+    char *name; int namelen;
+    const char *namep;        /* the name's spelling in its source text */
+    char *text;               /* replacement text */
+    pp_tok *body; int nbody;
+    gms_loc loc;              /* the name in the #define (or -D) */
+    unsigned char live, cmdline, active;
+} pp_macro;
+
+enum { COND_ACTIVE, COND_WAIT, COND_DONE, COND_OFF };
+typedef struct pp_cond { gms_loc loc; unsigned char state, seen_else; } pp_cond;
+
+struct gms_pp {
+    gms_diags *d;
+    gms_pp_limits lim;
+    gms_src *src; int nsrc, capsrc;
+    pp_cond *cond; int ncond, capcond;
+    pp_macro *m; int nm, capm;
+    int *hash; int hcap;
+    pp_toks raw, out;
+    int *act; int nact;       /* macros being expanded (for cycle messages) */
+    int fatal;
+    gms_scan scan;
+    gms_expr_resolver res; void *rctx;
+};
+
+static const gms_loc NOLOC = { 0, 0, 0, 0 };
+
+static int grow(void **p, int *cap, int need, size_t elem)
+{
+    if (need <= *cap) return 0;
+    int nc = *cap ? *cap : 8;
+    while (nc < need) {
+        if (nc > INT32_MAX / 2) return -1;
+        nc *= 2;
+    }
+    void *q = realloc(*p, (size_t)nc * elem);
+    if (!q) return -1;
+    *p = q; *cap = nc;
+    return 0;
+}
+
+static void oom(gms_pp *pp) { gms_diags_oom(pp->d); pp->fatal = 1; }
+
+static void perr(gms_pp *pp, gms_loc loc, const char *fmt, ...) GMS_PRINTF(3, 4);
+static void perr(gms_pp *pp, gms_loc loc, const char *fmt, ...)
+{
+    va_list ap; va_start(ap, fmt); gms_diag_vadd(pp->d, GMS_DIAG_ERROR, loc, fmt, ap); va_end(ap);
+}
+static void pwarn(gms_pp *pp, gms_loc loc, const char *fmt, ...) GMS_PRINTF(3, 4);
+static void pwarn(gms_pp *pp, gms_loc loc, const char *fmt, ...)
+{
+    va_list ap; va_start(ap, fmt); gms_diag_vadd(pp->d, GMS_DIAG_WARNING, loc, fmt, ap); va_end(ap);
+}
+
+gms_pp *gms_pp_new(gms_diags *d)
+{
+    if (!d) return NULL;
+    gms_pp *pp = calloc(1, sizeof *pp);
+    if (!pp) return NULL;
+    pp->d = d;
+    pp->lim.max_file = (size_t)256 << 20;
+    pp->lim.max_line = (size_t)1 << 20;
+    pp->lim.max_tokens = 1 << 18;
+    pp->lim.max_include = 64;
+    pp->lim.max_if = 4096;
+    pp->lim.max_macro = 128;
+    pp->act = malloc((size_t)pp->lim.max_macro * sizeof *pp->act);
+    if (!pp->act) { free(pp); return NULL; }
+    return pp;
+}
+
+void gms_pp_free(gms_pp *pp)
+{
+    if (!pp) return;
+    for (int i = 0; i < pp->nsrc; i++) free(pp->src[i].path);
+    for (int i = 0; i < pp->nm; i++) { free(pp->m[i].name); free(pp->m[i].text); free(pp->m[i].body); }
+    free(pp->src); free(pp->cond); free(pp->m); free(pp->hash); free(pp->act);
+    gms_toks_free(&pp->raw); gms_toks_free(&pp->out);
+    free(pp);
+}
+
+gms_diags *gms_pp_diags(gms_pp *pp) { return pp->d; }
+void gms_pp_get_limits(const gms_pp *pp, gms_pp_limits *lim) { *lim = pp->lim; }
+
+void gms_pp_set_limits(gms_pp *pp, const gms_pp_limits *lim)
+{
+    gms_pp_limits l = *lim;
+    if (l.max_macro < 1) l.max_macro = 1;
+    if (l.max_tokens < 16) l.max_tokens = 16;
+    if (l.max_include < 1) l.max_include = 1;
+    if (l.max_if < 1) l.max_if = 1;
+    int *a = realloc(pp->act, (size_t)l.max_macro * sizeof *a);
+    if (!a) { oom(pp); return; }
+    pp->act = a;
+    pp->lim = l;
+}
+
+void gms_pp_set_resolver(gms_pp *pp, gms_expr_resolver fn, void *ctx) { pp->res = fn; pp->rctx = ctx; }
+
+/* ---- the symbol table: macros in definition order, open-addressed index ---- */
+static unsigned name_hash(const char *p, int n)
+{
+    unsigned h = 2166136261u;
+    for (int i = 0; i < n; i++) { h ^= (unsigned char)p[i]; h *= 16777619u; }
+    return h;
+}
+
+static pp_macro *lookup_any(const gms_pp *pp, const char *p, int n)
+{
+    if (!pp->hcap) return NULL;
+    unsigned msk = (unsigned)pp->hcap - 1, k = name_hash(p, n) & msk;
+    while (pp->hash[k] >= 0) {
+        pp_macro *m = &pp->m[pp->hash[k]];
+        if (m->namelen == n && memcmp(m->name, p, (size_t)n) == 0) return m;
+        k = (k + 1) & msk;
+    }
+    return NULL;
+}
+
+static pp_macro *lookup(const gms_pp *pp, const char *p, int n)
+{
+    pp_macro *m = lookup_any(pp, p, n);
+    return m && m->live ? m : NULL;
+}
+
+static int rehash(gms_pp *pp, int cap)
+{
+    int *h = malloc((size_t)cap * sizeof *h);
+    if (!h) return -1;
+    for (int i = 0; i < cap; i++) h[i] = -1;
+    for (int i = 0; i < pp->nm; i++) {
+        unsigned k = name_hash(pp->m[i].name, pp->m[i].namelen) & (unsigned)(cap - 1);
+        while (h[k] >= 0) k = (k + 1) & (unsigned)(cap - 1);
+        h[k] = i;
+    }
+    free(pp->hash); pp->hash = h; pp->hcap = cap;
+    return 0;
+}
+
+/* text of a token run: spellings, one blank where the source had space */
+static char *join_text(const pp_tok *t, int n)
+{
+    size_t k = 1;
+    for (int i = 0; i < n; i++) k += (size_t)t[i].len + 1;
+    char *s = malloc(k);
+    if (!s) return NULL;
+    size_t o = 0;
+    for (int i = 0; i < n; i++) {
+        if (i && (t[i].flags & TF_SPACE)) s[o++] = ' ';
+        memcpy(s + o, t[i].p, (size_t)t[i].len); o += (size_t)t[i].len;
+    }
+    s[o] = 0;
+    return s;
+}
+
+/* define (or redefine) name = body; name is the spelling at loc */
+static int define(gms_pp *pp, const pp_tok *name, const pp_tok *body, int nbody, int cmdline)
+{
+    pp_macro *m = lookup_any(pp, name->p, name->len);
+    if (m && m->live && m->cmdline && !cmdline) return 0;   /* -D takes precedence */
+    char *text = join_text(body, nbody);
+    pp_tok *b = malloc((size_t)(nbody ? nbody : 1) * sizeof *b);
+    if (!text || !b) { free(text); free(b); oom(pp); return -1; }
+    memcpy(b, body, (size_t)nbody * sizeof *b);
+    if (m) {
+        if (m->live && strcmp(m->text, text) != 0) {
+            pwarn(pp, name->loc, "'%s' redefined", m->name);
+            gms_diag_note_at(pp->d, m->loc, "previous definition of '%s' was here", m->name);
+        }
+    } else {
+        if ((pp->nm + 1) * 2 > pp->hcap && rehash(pp, pp->hcap ? pp->hcap * 2 : 64)) {
+            free(text); free(b); oom(pp); return -1;
+        }
+        char *nm = malloc((size_t)name->len + 1);
+        if (!nm || grow((void **)&pp->m, &pp->capm, pp->nm + 1, sizeof *pp->m)) {
+            free(nm); free(text); free(b); oom(pp); return -1;
+        }
+        memcpy(nm, name->p, (size_t)name->len); nm[name->len] = 0;
+        m = &pp->m[pp->nm];
+        memset(m, 0, sizeof *m);
+        m->name = nm; m->namelen = name->len;
+        unsigned msk = (unsigned)pp->hcap - 1, k = name_hash(nm, name->len) & msk;
+        while (pp->hash[k] >= 0) k = (k + 1) & msk;
+        pp->hash[k] = pp->nm++;
+    }
+    free(m->text); free(m->body);
+    m->text = text; m->body = b; m->nbody = nbody;
+    m->namep = name->p; m->loc = name->loc;
+    m->live = 1; m->cmdline = (unsigned char)cmdline;
+    return 0;
+}
+
+const char *gms_pp_nearest_symbol(const gms_pp *pp, const char *name)
+{
+    gms_nearest nr;
+    gms_nearest_init(&nr, name);
+    for (int i = 0; i < pp->nm; i++) if (pp->m[i].live) gms_nearest_add(&nr, pp->m[i].name);
+    return nr.best;
+}
+
+const char *gms_pp_symbol_text(const gms_pp *pp, const char *name)
+{
+    pp_macro *m = lookup(pp, name, (int)strlen(name));
+    return m ? m->text : NULL;
+}
+
+int gms_pp_symbol_iter(const gms_pp *pp, int *it, gms_pp_sym *out)
+{
+    while (*it >= 0 && *it < pp->nm) {
+        const pp_macro *m = &pp->m[(*it)++];
+        if (!m->live) continue;
+        out->name = m->name; out->text = m->text; out->loc = m->loc; out->cmdline = m->cmdline;
+        return 1;
+    }
+    return 0;
+}
+
+/* ---- command-line definitions ---- */
+static int valid_name(const char *p, size_t n)
+{
+    if (!n || !((p[0] >= 'a' && p[0] <= 'z') || (p[0] >= 'A' && p[0] <= 'Z') || p[0] == '_')) return 0;
+    for (size_t i = 1; i < n; i++) {
+        char c = p[i];
+        if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_')) return 0;
+    }
+    return 1;
+}
+
+static int define_cmd(gms_pp *pp, const char *name, size_t nlen, const char *value)
+{
+    if (!valid_name(name, nlen) || (nlen == 7 && memcmp(name, "defined", 7) == 0)) {
+        perr(pp, NOLOC, "-D: invalid symbol name '%.*s'", (int)(nlen > 64 ? 64 : nlen), name);
+        return -1;
+    }
+    if (!value) value = "1";
+    size_t vlen = strlen(value), tlen = nlen + 1 + vlen;
+    char *text = malloc(tlen + 1);
+    if (!text) { oom(pp); return -1; }
+    memcpy(text, name, nlen); text[nlen] = '=';
+    memcpy(text + nlen + 1, value, vlen); text[tlen] = 0;
+    int f = gms_diags_add_file(pp->d, "<command line>", text, tlen);
+    if (f < 0) { pp->fatal = 1; return -1; }
+    const char *t = gms_diags_file_text(pp->d, f, NULL);
+    gms_src src;
+    memset(&src, 0, sizeof src);
+    src.file = f; src.text = t; src.len = tlen; src.pos = nlen + 1; src.line = 1;
+    pp_toks body = { NULL, 0, 0 };
+    gms_lexed info;
+    int r = gms_lex_line(&src, pp->d, &pp->lim, &body, &info, 0);
+    if (r < 0) { gms_toks_free(&body); oom(pp); return -1; }
+    if (info.bad || info.directive || src.pos < tlen) {
+        if (!info.bad) perr(pp, NOLOC, "-D %.*s: the value must be one line", (int)nlen, name);
+        gms_toks_free(&body);
+        return -1;
+    }
+    pp_tok nt;
+    memset(&nt, 0, sizeof nt);
+    nt.kind = PP_IDENT; nt.p = t; nt.len = (int)nlen;
+    nt.loc.file = f; nt.loc.line = 1; nt.loc.col = 1;
+    r = define(pp, &nt, body.v, body.n, 1);
+    gms_toks_free(&body);
+    return r;
+}
+
+int gms_pp_define(gms_pp *pp, const char *name, const char *value)
+{
+    return define_cmd(pp, name, strlen(name), value);
+}
+
+int gms_pp_define_arg(gms_pp *pp, const char *arg)
+{
+    const char *eq = strchr(arg, '=');
+    if (!eq) return define_cmd(pp, arg, strlen(arg), NULL);
+    return define_cmd(pp, arg, (size_t)(eq - arg), eq + 1);
+}
+
+/* ---- sources ---- */
+static int push_src(gms_pp *pp, int file, const char *path, int chain, const struct stat *st)
+{
+    char *p = malloc(strlen(path) + 1);
+    if (!p || grow((void **)&pp->src, &pp->capsrc, pp->nsrc + 1, sizeof *pp->src)) {
+        free(p); oom(pp); return -1;
+    }
+    strcpy(p, path);
+    gms_src *s = &pp->src[pp->nsrc++];
+    memset(s, 0, sizeof *s);
+    s->file = file;
+    s->text = gms_diags_file_text(pp->d, file, &s->len);
+    s->line = 1;
+    if (s->len >= 3 && memcmp(s->text, "\xEF\xBB\xBF", 3) == 0) s->pos = 3;
+    s->chain = chain; s->cond_base = pp->ncond; s->path = p;
+    if (st) { s->dev = st->st_dev; s->ino = st->st_ino; s->has_id = 1; }
+    return 0;
+}
+
+int gms_pp_open_string(gms_pp *pp, const char *name, const char *text, size_t len)
+{
+    if (len > pp->lim.max_file) {
+        perr(pp, NOLOC, "%s: file too large (limit %zu bytes)", name, pp->lim.max_file);
+        return -1;
+    }
+    char *copy = malloc(len ? len : 1);
+    if (!copy) { oom(pp); return -1; }
+    if (len) memcpy(copy, text, len);
+    int f = gms_diags_add_file(pp->d, name, copy, len);
+    if (f < 0) { pp->fatal = 1; return -1; }
+    return push_src(pp, f, name, 0, NULL);
+}
+
+/* read a whole file; the error is recorded at `at` */
+static int read_file(gms_pp *pp, const char *path, gms_loc at, int chain)
+{
+    FILE *fp = fopen(path, "rb");
+    if (!fp) { perr(pp, at, "cannot open '%s': %s", path, strerror(errno)); return -1; }
+    struct stat st;
+    if (fstat(fileno(fp), &st) == 0 && S_ISDIR(st.st_mode)) {
+        perr(pp, at, "cannot read '%s': is a directory", path);
+        fclose(fp); return -1;
+    }
+    /* an include cycle: the same file is open on the stack */
+    for (int i = 0; i < pp->nsrc; i++) {
+        gms_src *s = &pp->src[i];
+        if (s->has_id && s->dev == st.st_dev && s->ino == st.st_ino) {
+            size_t need = 64;
+            for (int j = i; j < pp->nsrc; j++) need += strlen(pp->src[j].path) + 4;
+            need += strlen(path);
+            char *msg = malloc(need);
+            if (msg) {
+                msg[0] = 0;
+                for (int j = i; j < pp->nsrc; j++) { strcat(msg, pp->src[j].path); strcat(msg, " -> "); }
+                strcat(msg, path);
+                perr(pp, at, "#include cycle: %s", msg);
+                free(msg);
+            } else perr(pp, at, "#include cycle including '%s'", path);
+            fclose(fp); return -1;
+        }
+    }
+    size_t cap = 0, n = 0;
+    char *buf = NULL;
+    for (;;) {
+        if (n == cap) {
+            size_t nc = cap ? cap * 2 : 65536;
+            if (nc > pp->lim.max_file + 1) nc = pp->lim.max_file + 1;
+            if (nc <= cap) {
+                perr(pp, at, "%s: file too large (limit %zu bytes)", path, pp->lim.max_file);
+                free(buf); fclose(fp); return -1;
+            }
+            char *b = realloc(buf, nc);
+            if (!b) { free(buf); fclose(fp); oom(pp); return -1; }
+            buf = b; cap = nc;
+        }
+        size_t k = fread(buf + n, 1, cap - n, fp);
+        n += k;
+        if (k == 0) break;
+    }
+    int rerr = ferror(fp);
+    fclose(fp);
+    if (rerr) { perr(pp, at, "error reading '%s'", path); free(buf); return -1; }
+    if (n > pp->lim.max_file) {
+        perr(pp, at, "%s: file too large (limit %zu bytes)", path, pp->lim.max_file);
+        free(buf); return -1;
+    }
+    int f = gms_diags_add_file(pp->d, path, buf ? buf : malloc(1), n);
+    if (f < 0) { pp->fatal = 1; return -1; }
+    return push_src(pp, f, path, chain, &st);
+}
+
+int gms_pp_open_file(gms_pp *pp, const char *path)
+{
+    return read_file(pp, path, NOLOC, 0);
+}
+
+static void do_include(gms_pp *pp, const pp_tok *t, int n, gms_loc at)
+{
+    if (n < 1 || t[0].kind != PP_STR) {
+        perr(pp, at, "#include expects a \"file name\"");
+        return;
+    }
+    if (n > 1) { perr(pp, t[1].loc, "extra tokens after #include \"file\""); return; }
+    size_t len = gms_tok_decode(&t[0], NULL, 0);
+    if (len == 0) { perr(pp, t[0].loc, "empty file name in #include"); return; }
+    if (pp->nsrc >= pp->lim.max_include) {
+        size_t need = 64;
+        for (int j = 0; j < pp->nsrc; j++) need += strlen(pp->src[j].path) + 4;
+        char *msg = malloc(need);
+        if (msg) {
+            msg[0] = 0;
+            for (int j = 0; j < pp->nsrc; j++) { if (j) strcat(msg, " -> "); strcat(msg, pp->src[j].path); }
+        }
+        perr(pp, at, "#include nested too deeply (limit %d): %s", pp->lim.max_include, msg ? msg : "");
+        free(msg);
+        return;
+    }
+    const char *base = pp->src[pp->nsrc - 1].path;
+    const char *slash = strrchr(base, '/');
+    size_t dl = slash ? (size_t)(slash - base) + 1 : 0;
+    char *path = malloc(dl + len + 1);
+    if (!path) { oom(pp); return; }
+    char *name = malloc(len + 1);
+    if (!name) { free(path); oom(pp); return; }
+    gms_tok_decode(&t[0], name, len + 1);
+    if (strlen(name) != len) { perr(pp, t[0].loc, "invalid file name in #include"); free(name); free(path); return; }
+    if (name[0] == '/') dl = 0;
+    memcpy(path, base, dl);
+    memcpy(path + dl, name, len + 1);
+    free(name);
+    int chain = gms_diags_chain(pp->d, GMS_CHAIN_INCLUDE, at, NULL, 0, 0);
+    read_file(pp, path, t[0].loc, chain);
+    free(path);
+}
+
+/* ---- macro expansion ---- */
+static int out_push(gms_pp *pp, pp_toks *out, const pp_tok *t, gms_loc at)
+{
+    if (out->n >= pp->lim.max_tokens) {
+        perr(pp, at, "line too long after macro expansion (more than %d tokens)", pp->lim.max_tokens);
+        return -1;
+    }
+    if (gms_toks_push(out, t)) { oom(pp); return -1; }
+    return 0;
+}
+
+/* expand in[0..n) onto out; over: location every token takes (NULL: own) */
+static int expand(gms_pp *pp, const pp_tok *in, int n, pp_toks *out, const gms_loc *over)
+{
+    for (int i = 0; i < n; i++) {
+        pp_tok t = in[i];
+        if (over) t.loc = *over;
+        pp_macro *m = t.kind == PP_IDENT ? lookup(pp, t.p, t.len) : NULL;
+        if (!m) {
+            if (out_push(pp, out, &t, t.loc)) return -1;
+            continue;
+        }
+        if (m->active || pp->nact >= pp->lim.max_macro) {
+            if (!m->active) {
+                perr(pp, t.loc, "macro expansion nested too deeply (limit %d)", pp->lim.max_macro);
+                return -1;
+            }
+            /* name the cycle: from the first expansion of m to m again */
+            int from = 0;
+            while (from < pp->nact && &pp->m[pp->act[from]] != m) from++;
+            size_t need = 32;
+            for (int j = from; j < pp->nact; j++) need += (size_t)pp->m[pp->act[j]].namelen + 4;
+            need += (size_t)m->namelen;
+            char *msg = malloc(need);
+            if (msg) {
+                msg[0] = 0;
+                for (int j = from; j < pp->nact; j++) { strcat(msg, pp->m[pp->act[j]].name); strcat(msg, " -> "); }
+                strcat(msg, m->name);
+            }
+            perr(pp, t.loc, "macro '%s' is defined in terms of itself (%s)", m->name, msg ? msg : m->name);
+            free(msg);
+            return -1;
+        }
+        int ch = gms_diags_chain(pp->d, GMS_CHAIN_MACRO, m->loc, m->name, m->namelen, t.loc.chain);
+        if (!ch) { pp->fatal = 1; return -1; }
+        gms_loc use = t.loc; use.chain = ch;
+        pp_tok mk;
+        memset(&mk, 0, sizeof mk);
+        mk.kind = PP_MBEGIN; mk.p = m->namep; mk.len = m->namelen; mk.loc = use;
+        mk.flags = t.flags & TF_SPACE;
+        int begin = out->n;
+        if (out_push(pp, out, &mk, use)) return -1;
+        m->active = 1;
+        pp->act[pp->nact++] = (int)(m - pp->m);
+        int r = expand(pp, m->body, m->nbody, out, &use);
+        pp->nact--;
+        m->active = 0;
+        if (r) return -1;
+        mk.kind = PP_MEND; mk.flags = 0;
+        if (out_push(pp, out, &mk, use)) return -1;
+        out->v[begin].u.match = out->n - 1;
+    }
+    return 0;
+}
+
+static int finish_line(gms_pp *pp, pp_toks *out, gms_loc end)
+{
+    pp_tok e;
+    memset(&e, 0, sizeof e);
+    e.kind = PP_EOL; e.loc = end;
+    if (gms_toks_push(out, &e)) { oom(pp); return -1; }
+    return 0;
+}
+
+static void scan_init(gms_pp *pp, gms_scan *s, pp_toks *t)
+{
+    s->pp = pp; s->d = pp->d; s->t = t->v; s->n = t->n; s->pos = 0; s->prev = -1;
+    s->res = pp->res; s->rctx = pp->rctx;
+}
+
+/* ---- symbols as parameters ---- */
+static int expand_symbol(gms_pp *pp, pp_macro *m, gms_loc use, pp_toks *out)
+{
+    pp_tok nt;
+    memset(&nt, 0, sizeof nt);
+    nt.kind = PP_IDENT; nt.p = m->namep; nt.len = m->namelen; nt.loc = use;
+    pp->nact = 0;
+    if (expand(pp, &nt, 1, out, NULL)) return -1;
+    return finish_line(pp, out, use);
+}
+
+int gms_pp_param_at(gms_pp *pp, const char *name, double *v, gms_loc use)
+{
+    pp_macro *m = lookup(pp, name, (int)strlen(name));
+    if (!m) return 0;
+    pp_toks tk = { NULL, 0, 0 };
+    int r = -1;
+    if (expand_symbol(pp, m, use, &tk) == 0) {
+        gms_scan s;
+        scan_init(pp, &s, &tk);
+        s.res = NULL;
+        double x = 0;
+        r = gms_expr_parse(&s, NULL, NULL, NULL, &x);
+        if (r == 0) {
+            gms_diag_error_at(pp->d, tk.v[0].loc, "symbol '%s' is not a number (its value is '%s')",
+                              name, m->text);
+            r = -1;
+        } else if (r > 0) {
+            int i = gms_scan_sig(&s, s.pos);
+            if (s.t[i].kind != PP_EOL) {
+                gms_diag_error_at(pp->d, s.t[i].loc, "symbol '%s' is not a single number "
+                                  "(its value is '%s')", name, m->text);
+                r = -1;
+            } else *v = x;
+        }
+    }
+    gms_toks_free(&tk);
+    return r;
+}
+
+int gms_pp_param_string_at(gms_pp *pp, const char *name, char *buf, size_t n, gms_loc use)
+{
+    pp_macro *m = lookup(pp, name, (int)strlen(name));
+    if (!m) return 0;
+    pp_toks tk = { NULL, 0, 0 };
+    int r = -1;
+    if (expand_symbol(pp, m, use, &tk) == 0) {
+        int str = -1, count = 0;
+        for (int i = 0; i < tk.n; i++) {
+            int k = tk.v[i].kind;
+            if (k == PP_MBEGIN || k == PP_MEND || k == PP_EOL) continue;
+            count++;
+            if (k == PP_STR) str = i;
+        }
+        size_t len;
+        if (count == 1 && str >= 0) len = gms_tok_decode(&tk.v[str], buf, n);
+        else {
+            len = strlen(m->text);
+            if (n) { size_t k = len < n ? len : n - 1; memcpy(buf, m->text, k); buf[k] = 0; }
+        }
+        if (len >= n) {
+            gms_diag_error_at(pp->d, use, "value of symbol '%s' is too long (limit %zu characters)",
+                              name, n ? n - 1 : 0);
+        } else r = 1;
+    }
+    gms_toks_free(&tk);
+    return r;
+}
+
+int gms_pp_param(gms_pp *pp, const char *name, double *v)
+{
+    pp_macro *m = lookup(pp, name, (int)strlen(name));
+    return m ? gms_pp_param_at(pp, name, v, m->loc) : 0;
+}
+
+int gms_pp_param_string(gms_pp *pp, const char *name, char *buf, size_t n)
+{
+    pp_macro *m = lookup(pp, name, (int)strlen(name));
+    return m ? gms_pp_param_string_at(pp, name, buf, n, m->loc) : 0;
+}
+
+int gms_scan_param(gms_scan *s, const char *name, double *v)
+{
+    return gms_pp_param_at(s->pp, name, v, gms_scan_loc(s));
+}
+
+int gms_scan_param_string(gms_scan *s, const char *name, char *buf, size_t n)
+{
+    return gms_pp_param_string_at(s->pp, name, buf, n, gms_scan_loc(s));
+}
+
+/* ---- directives ---- */
+static int is_word(const pp_tok *t, const char *w)
+{
+    size_t n = strlen(w);
+    return t->kind == PP_IDENT && (size_t)t->len == n && memcmp(t->p, w, n) == 0;
+}
+
+static const char *const directives[] = {
+    "define", "undef", "if", "ifdef", "ifndef", "elif", "else", "endif",
+    "include", "error", "warning"
+};
+enum { D_DEFINE, D_UNDEF, D_IF, D_IFDEF, D_IFNDEF, D_ELIF, D_ELSE, D_ENDIF,
+       D_INCLUDE, D_ERROR, D_WARNING, D_COUNT };
+
+static int skipping(const gms_pp *pp)
+{
+    return pp->ncond > 0 && pp->cond[pp->ncond - 1].state != COND_ACTIVE;
+}
+
+/* evaluate an #if / #elif expression: t[0..n) after the directive name */
+static int eval_if(gms_pp *pp, const pp_tok *t, int n, gms_loc at, gms_loc end, int bad)
+{
+    if (bad) return 0;
+    if (n == 0) { perr(pp, at, "#if with no expression"); return 0; }
+    /* defined NAME / defined(NAME) first, then macro expansion */
+    pp_toks pre = { NULL, 0, 0 }, ex = { NULL, 0, 0 };
+    int val = 0, ok = 1;
+    for (int i = 0; i < n && ok; i++) {
+        if (!is_word(&t[i], "defined")) {
+            if (gms_toks_push(&pre, &t[i])) { oom(pp); ok = 0; }
+            continue;
+        }
+        int j = i + 1, paren = 0;
+        if (j < n && t[j].kind == PP_PUNCT && t[j].op == OPC_LP) { paren = 1; j++; }
+        if (j >= n || t[j].kind != PP_IDENT) {
+            perr(pp, j < n ? t[j].loc : t[i].loc, "'defined' expects a symbol name");
+            ok = 0; break;
+        }
+        int name = j++;
+        if (paren) {
+            if (j >= n || t[j].kind != PP_PUNCT || t[j].op != OPC_RP) {
+                perr(pp, j < n ? t[j].loc : t[name].loc, "expected ')' after 'defined(%.*s'",
+                     t[name].len, t[name].p);
+                ok = 0; break;
+            }
+            j++;
+        }
+        pp_tok v = t[i];
+        v.kind = PP_NUM; v.u.num = lookup(pp, t[name].p, t[name].len) ? 1 : 0;
+        if (gms_toks_push(&pre, &v)) { oom(pp); ok = 0; }
+        i = j - 1;
+    }
+    if (ok) {
+        pp->nact = 0;
+        ok = expand(pp, pre.v, pre.n, &ex, NULL) == 0 && finish_line(pp, &ex, end) == 0;
+    }
+    if (ok) {
+        gms_scan s;
+        scan_init(pp, &s, &ex);
+        s.res = NULL;
+        double x = 0;
+        int r = gms_expr_parse(&s, NULL, NULL, NULL, &x);
+        if (r == 0) gms_scan_error(&s, "expected an expression after #if");
+        else if (r > 0) {
+            int i = gms_scan_sig(&s, s.pos);
+            if (s.t[i].kind != PP_EOL) gms_scan_error(&s, "unexpected '%.*s' in #if expression",
+                                                     s.t[i].len, s.t[i].p);
+            else val = x != 0;
+        }
+    }
+    gms_toks_free(&pre); gms_toks_free(&ex);
+    return val;
+}
+
+static void extra_tokens(gms_pp *pp, const pp_tok *t, int n, const char *dir)
+{
+    if (n > 0) perr(pp, t[0].loc, "extra tokens after #%s", dir);
+}
+
+static int cond_push(gms_pp *pp, gms_loc at, int state)
+{
+    if (pp->ncond >= pp->lim.max_if) {
+        perr(pp, at, "#if nested too deeply (limit %d)", pp->lim.max_if);
+        pp->fatal = 1;
+        return -1;
+    }
+    if (grow((void **)&pp->cond, &pp->capcond, pp->ncond + 1, sizeof *pp->cond)) { oom(pp); return -1; }
+    pp_cond *c = &pp->cond[pp->ncond++];
+    c->loc = at; c->state = (unsigned char)state; c->seen_else = 0;
+    return 0;
+}
+
+/* message of #error / #warning: one string, or the text of the line */
+static char *directive_message(const pp_tok *t, int n)
+{
+    if (n == 1 && t[0].kind == PP_STR) {
+        size_t len = gms_tok_decode(&t[0], NULL, 0);
+        char *s = malloc(len + 1);
+        if (s) gms_tok_decode(&t[0], s, len + 1);
+        return s;
+    }
+    return join_text(t, n);
+}
+
+/* handle the directive in pp->raw; lexed quietly when `quiet` */
+static void directive(gms_pp *pp, gms_src *src, const gms_lexed *info, size_t lpos, int lline)
+{
+    pp_tok *t = pp->raw.v;
+    int n = pp->raw.n;
+    gms_loc at = info->start;
+    if (n == 0) return;                          /* "#" alone: null directive */
+    int skip = skipping(pp);
+    int d = -1;
+    if (t[0].kind == PP_IDENT)
+        for (int i = 0; i < D_COUNT; i++) if (is_word(&t[0], directives[i])) { d = i; break; }
+    if (skip) {
+        if (d == D_IF || d == D_IFDEF || d == D_IFNDEF) { cond_push(pp, at, COND_OFF); return; }
+        if (d != D_ELIF && d != D_ELSE && d != D_ENDIF) return;
+        /* an #elif that may be taken: lex it again, reporting errors */
+        if (d == D_ELIF && pp->ncond > src->cond_base &&
+            pp->cond[pp->ncond - 1].state == COND_WAIT && !pp->cond[pp->ncond - 1].seen_else) {
+            gms_lexed li;
+            src->pos = lpos; src->line = lline;
+            if (gms_lex_line(src, pp->d, &pp->lim, &pp->raw, &li, 0) < 0) { oom(pp); return; }
+            t = pp->raw.v; n = pp->raw.n;
+            if (eval_if(pp, t + 1, n - 1, at, li.end, li.bad))
+                pp->cond[pp->ncond - 1].state = COND_ACTIVE;
+            return;
+        }
+    }
+    if (d < 0) {
+        if (info->bad) return;
+        if (t[0].kind == PP_IDENT) {
+            char nm[64];
+            snprintf(nm, sizeof nm, "%.*s", t[0].len > 60 ? 60 : t[0].len, t[0].p);
+            const char *hint = gms_diag_nearest(nm, directives, D_COUNT);
+            if (hint) perr(pp, t[0].loc, "unknown directive '#%s'; did you mean '#%s'?", nm, hint);
+            else perr(pp, t[0].loc, "unknown directive '#%s'", nm);
+        } else perr(pp, t[0].loc, "expected a directive name after '#'");
+        return;
+    }
+    pp_tok *a = t + 1;
+    int na = n - 1;
+    switch (d) {
+    case D_DEFINE: case D_UNDEF: {
+        if (na < 1 || a[0].kind != PP_IDENT) {
+            perr(pp, na ? a[0].loc : info->end, "#%s expects a symbol name", directives[d]);
+            return;
+        }
+        if (is_word(&a[0], "defined")) { perr(pp, a[0].loc, "'defined' cannot be a symbol name"); return; }
+        if (d == D_UNDEF) {
+            extra_tokens(pp, a + 1, na - 1, "undef");
+            pp_macro *m = lookup(pp, a[0].p, a[0].len);
+            if (m && !m->cmdline) m->live = 0;
+            return;
+        }
+        if (na > 1 && a[1].kind == PP_PUNCT && a[1].op == OPC_LP && !(a[1].flags & TF_SPACE)) {
+            perr(pp, a[1].loc, "function-like macros are not supported "
+                 "(put a space before '(' to define '%.*s' as a parenthesized value)",
+                 a[0].len, a[0].p);
+            return;
+        }
+        define(pp, &a[0], a + 1, na - 1, 0);
+        return;
+    }
+    case D_IF:
+        cond_push(pp, at, eval_if(pp, a, na, at, info->end, info->bad) ? COND_ACTIVE : COND_WAIT);
+        return;
+    case D_IFDEF: case D_IFNDEF: {
+        int v = 0;
+        if (na < 1 || a[0].kind != PP_IDENT)
+            perr(pp, na ? a[0].loc : info->end, "#%s expects a symbol name", directives[d]);
+        else {
+            extra_tokens(pp, a + 1, na - 1, directives[d]);
+            v = lookup(pp, a[0].p, a[0].len) != NULL;
+            if (d == D_IFNDEF) v = !v;
+        }
+        cond_push(pp, at, v ? COND_ACTIVE : COND_WAIT);
+        return;
+    }
+    case D_ELIF: case D_ELSE: case D_ENDIF: {
+        if (pp->ncond <= src->cond_base) {
+            perr(pp, at, "#%s without #if", directives[d]);
+            return;
+        }
+        pp_cond *c = &pp->cond[pp->ncond - 1];
+        if (d == D_ENDIF) {
+            if (!skip) extra_tokens(pp, a, na, "endif");
+            pp->ncond--;
+            return;
+        }
+        if (c->seen_else) {
+            perr(pp, at, "#%s after #else", directives[d]);
+            gms_diag_note_at(pp->d, c->loc, "the #if is here");
+            return;
+        }
+        if (d == D_ELSE) {
+            if (!skip) extra_tokens(pp, a, na, "else");
+            c->seen_else = 1;
+            if (c->state == COND_ACTIVE) c->state = COND_DONE;
+            else if (c->state == COND_WAIT) c->state = COND_ACTIVE;
+            return;
+        }
+        if (c->state == COND_ACTIVE) c->state = COND_DONE;   /* #elif after a taken group */
+        return;
+    }
+    case D_INCLUDE:
+        if (!info->bad) do_include(pp, a, na, at);
+        return;
+    case D_ERROR: case D_WARNING: {
+        char *msg = directive_message(a, na);
+        if (!msg) { oom(pp); return; }
+        if (d == D_ERROR) {
+            perr(pp, at, "%s", *msg ? msg : "#error");
+            pp->fatal = 1;
+        } else pwarn(pp, at, "%s", *msg ? msg : "#warning");
+        free(msg);
+        return;
+    }
+    default:
+        return;
+    }
+}
+
+/* close the top source: unterminated #if groups are errors */
+static void pop_src(gms_pp *pp)
+{
+    gms_src *s = &pp->src[pp->nsrc - 1];
+    if (pp->ncond > s->cond_base) {
+        perr(pp, pp->cond[s->cond_base].loc, "unterminated #%s (no matching #endif)",
+             "if");
+        pp->ncond = s->cond_base;
+    }
+    free(s->path);
+    pp->nsrc--;
+}
+
+int gms_pp_next(gms_pp *pp, gms_scan **line)
+{
+    *line = NULL;
+    for (;;) {
+        if (pp->fatal || gms_diags_stopped(pp->d)) return -1;
+        if (pp->nsrc == 0) return 0;
+        gms_src *src = &pp->src[pp->nsrc - 1];
+        size_t lpos = src->pos;
+        int lline = src->line;
+        int skip = skipping(pp);
+        gms_lexed info;
+        int r = gms_lex_line(src, pp->d, &pp->lim, &pp->raw, &info, skip);
+        if (r < 0) { oom(pp); return -1; }
+        if (r == 0) { pop_src(pp); continue; }
+        if (info.directive) { directive(pp, src, &info, lpos, lline); continue; }
+        if (skip || info.bad || pp->raw.n == 0) continue;
+        pp->out.n = 0;
+        pp->nact = 0;
+        if (expand(pp, pp->raw.v, pp->raw.n, &pp->out, NULL)) continue;
+        if (finish_line(pp, &pp->out, info.end)) return -1;
+        scan_init(pp, &pp->scan, &pp->out);
+        *line = &pp->scan;
+        return 1;
+    }
+}

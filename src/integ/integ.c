@@ -1,0 +1,557 @@
+/* State propagation (paper, section 4).
+ *
+ * Every method is written on the same four canonical stages:
+ *   S0 at t (the current state), S1 and S2 at t + h/2, S3 at t + h.
+ * rectangular uses S0; trapezoidal (Heun) S0 and S3; RK4 all four; Cowell
+ * (a PECE multistep pair) S0 and S3.  A body's translation, angular rate
+ * and quaternion choose their methods independently: the body is evaluated
+ * at the union of the stages its methods need, and a group whose method has
+ * no such stage supplies its Euler prediction there.
+ *
+ * All methods keep the same ring of previous states (GMS_RING entries of
+ * state and derivative), so switching between steps needs no restart.
+ * Multistep histories are started by integrating backwards from the current
+ * state: RK4 with substeps by default, or the paper's single first-order
+ * step with -h. */
+#include "internal.h"
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+#define S0 1
+#define S1 2
+#define S2 4
+#define S3 8
+
+const gms_method_desc gms_methods_[GMS_INTEG_COUNT] = {
+    {"rectangular", 1, S0, 0},
+    {"trapezoidal", 2, S0 | S3, 0},
+    {"RK4", 4, S0 | S1 | S2 | S3, 0},
+    {"Cowell", GMS_COWELL_K, S0 | S3, GMS_COWELL_K},
+};
+
+/* Adams-Bashforth / Adams-Moulton and Stoermer / Cowell coefficients for
+ * GMS_COWELL_K = 6 points, exact rationals (derived from the moment
+ * conditions; docs/conventions.md). ab, st: f_n ... f_{n-5};
+ * am, co: f_{n+1} ... f_{n-4}. */
+static const double AB[6] = {4277 / 1440., -2641 / 480., 4991 / 720., -3649 / 720., 959 / 480., -95 / 288.};
+static const double AM[6] = {95 / 288., 1427 / 1440., -133 / 240., 241 / 720., -173 / 1440., 3 / 160.};
+static const double ST[6] = {317 / 240., -133 / 120., 187 / 120., -23 / 20., 109 / 240., -3 / 40.};
+static const double CO[6] = {3 / 40., 209 / 240., 1 / 60., 7 / 120., -1 / 40., 1 / 240.};
+
+int gms_integ_find(const char *name)
+{
+    if (!name) return -1;
+    for (int i = 0; i < GMS_INTEG_COUNT; i++)
+        if (strcasecmp(name, gms_methods_[i].name) == 0) return i;
+    if (strcasecmp(name, "Euler") == 0) return GMS_INTEG_RECTANGULAR;
+    if (strcasecmp(name, "Heun") == 0) return GMS_INTEG_TRAPEZOIDAL;
+    return -1;
+}
+
+const char *gms_integ_name(int m) { return (m >= 0 && m < GMS_INTEG_COUNT) ? gms_methods_[m].name : "none"; }
+int gms_integ_order(int m) { return (m >= 0 && m < GMS_INTEG_COUNT) ? gms_methods_[m].order : 0; }
+
+void gms_integ_coeffs_(double ab[GMS_COWELL_K], double am[GMS_COWELL_K], double st[GMS_COWELL_K],
+                       double co[GMS_COWELL_K])
+{
+    memcpy(ab, AB, sizeof AB);
+    memcpy(am, AM, sizeof AM);
+    memcpy(st, ST, sizeof ST);
+    memcpy(co, CO, sizeof CO);
+}
+
+#define TR(sim, k, s) ((sim)->tring[k] + (size_t)(s) * GMS_TS)
+#define RR(sim, k, s) ((sim)->rring[k] + (size_t)(s) * GMS_RS)
+
+static const double C_STAGE[4] = {0.0, 0.5, 0.5, 1.0};
+
+/* ---------------------------------------------------- stage formulas */
+/* group value at stage s (1..3) from y0 and the derivatives so far;
+ * hk[j] is the derivative j steps back (hk[0] = k[0]) for Cowell */
+static inline void grp_stage(int m, int s, int n, double h, const double *y0, double k[4][8],
+                             double *ys, const double *const *hk)
+{
+    int i;
+    if (m == GMS_INTEG_RK4) {
+        const double *kk = k[s - 1];
+        double c = s == 3 ? h : 0.5 * h;
+        for (i = 0; i < n; i++) ys[i] = y0[i] + c * kk[i];
+    } else if (m == GMS_INTEG_COWELL && s == 3) {
+        for (i = 0; i < n; i++) {
+            double acc = 0;
+            for (int j = 0; j < GMS_COWELL_K; j++) acc += AB[j] * hk[j][i];
+            ys[i] = y0[i] + h * acc;
+        }
+    } else {
+        double c = s == 3 ? h : 0.5 * h;
+        for (i = 0; i < n; i++) ys[i] = y0[i] + c * k[0][i];
+    }
+}
+
+static inline void grp_final(int m, int n, double h, const double *y0, double k[4][8], double *y1,
+                             const double *const *hk)
+{
+    int i;
+    switch (m) {
+    case GMS_INTEG_RK4:
+        for (i = 0; i < n; i++) y1[i] = y0[i] + h / 6 * (k[0][i] + 2 * k[1][i] + 2 * k[2][i] + k[3][i]);
+        break;
+    case GMS_INTEG_TRAPEZOIDAL:
+        for (i = 0; i < n; i++) y1[i] = y0[i] + 0.5 * h * (k[0][i] + k[3][i]);
+        break;
+    case GMS_INTEG_COWELL:
+        for (i = 0; i < n; i++) {
+            double acc = AM[0] * k[3][i];
+            for (int j = 1; j < GMS_COWELL_K; j++) acc += AM[j] * hk[j - 1][i];
+            y1[i] = y0[i] + h * acc;
+        }
+        break;
+    default:
+        for (i = 0; i < n; i++) y1[i] = y0[i] + h * k[0][i];
+    }
+}
+
+/* Stoermer predictor / Cowell corrector for position from the
+ * accelerations; r_{n+1} = 2 r_n - r_{n-1} + h^2 sum(...) */
+static inline void stoermer(double h, const double *r0, const double *rm1, const double *const *ha,
+                            const double *anew, double *r1)
+{
+    for (int i = 0; i < 3; i++) {
+        double acc = 0;
+        if (anew) {
+            acc = CO[0] * anew[i];
+            for (int j = 1; j < GMS_COWELL_K; j++) acc += CO[j] * ha[j - 1][i];
+        } else {
+            for (int j = 0; j < GMS_COWELL_K; j++) acc += ST[j] * ha[j][i];
+        }
+        r1[i] = 2 * r0[i] - rm1[i] + h * h * acc;
+    }
+}
+
+/* ---------------------------------------------------- derivatives */
+void gms_gravity_T_(gms_sim *sim, const gms_xf *g, const double r[3], double a[3])
+{
+    double rg[3], ag[3];
+    gms_xf_point(g, r, rg);
+    gms_gravity_accel(sim, rg, ag);
+    gms_m3_tvec(a, g->M, ag);
+}
+
+int gms_integ_fault_(gms_sim *sim, double t, int b, const char *what)
+{
+    return gms_err_(sim, GMS_ERUN, "t=%.17g: body \"%s\": non-finite %s", t, gms_body_name(sim, b), what);
+}
+
+int gms_finite_n_(const double *v, int n)
+{
+    double s = 0;
+    for (int i = 0; i < n; i++) s += v[i] * 0.0;
+    return s == 0.0;   /* NaN or Inf anywhere makes s NaN */
+}
+
+/* Derivative of a generic body at time t and stage state (yT = r,v;
+ * yR = q,w).  kT = (v, a), kR = (qd, wd). */
+static int deriv_body(gms_sim *sim, int b, double t, const double *yT, const double *yR, double *kT,
+                      double *kR)
+{
+    gms_body_rec *br = &sim->body[b];
+    int rc;
+    if (yR) gms_body_push_attitude_(sim, b, yT, yR, t);
+    for (int i = 0; i < br->nstage; i++) {
+        gms_model *m = sim->model[br->stage_models[i]];
+        if ((rc = m->cls->stage(m, b, t))) return rc;
+    }
+    double FT[3] = {0, 0, 0}, MR[3] = {0, 0, 0};
+    int massive = br->mass > 0;
+    if (massive && (br->fvect >= 0 || br->mvect >= 0)) {
+        if ((rc = gms_comp_sum_forces_(sim, b, t, FT, MR))) return rc;
+    }
+    if (yT) {
+        gms_v3_copy(kT, yT + 3);
+        double a[3] = {0, 0, 0};
+        if (sim->grav_on && br->xf_grav >= 0) {
+            const gms_xf *g = gms_xform_eval(sim, br->xf_grav, t);
+            if (!g) return GMS_ERUN;
+            gms_gravity_T_(sim, g, yT, a);
+        }
+        if (massive) gms_v3_axpy(a, a, 1.0 / br->mass, FT);
+        gms_v3_copy(kT + 3, a);
+        if (!gms_finite_n_(kT, 6)) return gms_integ_fault_(sim, t, b, "acceleration");
+    }
+    if (yR) {
+        gms_q_deriv(kR, yR, yR + 4);
+        if (massive) {
+            /* Euler's equations: J wd = M - w x J w */
+            double Jw[3], wxJw[3], rhs[3];
+            gms_m3_vec(Jw, br->Jr, yR + 4);
+            gms_v3_cross(wxJw, yR + 4, Jw);
+            gms_v3_sub(rhs, MR, wxJw);
+            gms_m3_vec(kR + 4, br->Jrinv, rhs);
+        } else {
+            memset(kR + 4, 0, 3 * sizeof *kR);   /* particle: constant rate */
+        }
+        if (!gms_finite_n_(kR, 7)) return gms_integ_fault_(sim, t, b, "angular acceleration");
+    }
+    return 0;
+}
+
+/* ---------------------------------------------------- one body */
+static int needs_history(const gms_body_rec *br)
+{
+    return (br->tslot >= 0 && br->tmethod == GMS_INTEG_COWELL) ||
+           (br->rslot >= 0 && (br->wmethod == GMS_INTEG_COWELL || br->qmethod == GMS_INTEG_COWELL));
+}
+
+/* One step of a propagated state from t to t+h (h may be negative: the
+ * backward start).  Reads ring[0], writes the new state to outT/outR and
+ * the S0 derivative into ring[0]. */
+int gms_integ_advance_(gms_sim *sim, const gms_prop *p, double t, double h, double *outT, double *outR,
+                       int use_hist)
+{
+    double *T0 = p->tslot >= 0 ? TR(sim, 0, p->tslot) : NULL;
+    double *R0 = p->rslot >= 0 ? RR(sim, 0, p->rslot) : NULL;
+    double kT[4][8], kq[4][8], kw[4][8], kR[8];
+    double yT[6], yR[7];
+    const double *hT[GMS_COWELL_K], *hq[GMS_COWELL_K], *hw[GMS_COWELL_K];
+    int tm = p->tmethod, wm = p->wmethod, qm = p->qmethod;
+    if (!use_hist) {
+        /* backward start and explicit sub-stepping use RK4 or Euler */
+        tm = wm = qm = (sim->paper_start ? GMS_INTEG_RECTANGULAR : GMS_INTEG_RK4);
+    }
+    int mask = S0;
+    if (T0) mask |= gms_methods_[tm].stages;
+    if (R0) mask |= gms_methods_[wm].stages | gms_methods_[qm].stages;
+    int rc;
+    /* S0 */
+    if ((rc = p->deriv(sim, p->id, t, T0, R0, T0 ? kT[0] : NULL, R0 ? kR : NULL))) return rc;
+    if (T0) memcpy(T0 + 6, kT[0] + 3, 3 * sizeof(double));
+    if (R0) {
+        memcpy(R0 + 7, kR, 7 * sizeof(double));
+        memcpy(kq[0], kR, 4 * sizeof(double));
+        memcpy(kw[0], kR + 4, 3 * sizeof(double));
+    }
+    for (int j = 0; j < GMS_COWELL_K; j++) {
+        if (T0) hT[j] = TR(sim, j, p->tslot) + 6;   /* accelerations */
+        if (R0) {
+            hq[j] = RR(sim, j, p->rslot) + 7;
+            hw[j] = RR(sim, j, p->rslot) + 11;
+        }
+    }
+    double vk[4][8];   /* translational velocity-group derivatives = a */
+    if (T0) memcpy(vk[0], kT[0] + 3, 3 * sizeof(double));
+    for (int s = 1; s <= 3; s++) {
+        if (!(mask & (1 << s))) continue;
+        double ts = t + C_STAGE[s] * h;
+        if (T0) {
+            if (tm == GMS_INTEG_COWELL && s == 3) {
+                stoermer(h, T0, TR(sim, 1, p->tslot), hT, NULL, yT);
+                grp_stage(tm, s, 3, h, T0 + 3, vk, yT + 3, hT);
+            } else {
+                grp_stage(tm, s, 6, h, T0, kT, yT, NULL);
+            }
+        }
+        if (R0) {
+            grp_stage(qm, s, 4, h, R0, kq, yR, hq);
+            grp_stage(wm, s, 3, h, R0 + 4, kw, yR + 4, hw);
+            gms_q_normalize(yR, yR);
+        }
+        if ((rc = p->deriv(sim, p->id, ts, T0 ? yT : NULL, R0 ? yR : NULL, T0 ? kT[s] : NULL, R0 ? kR : NULL)))
+            return rc;
+        if (T0) memcpy(vk[s], kT[s] + 3, 3 * sizeof(double));
+        if (R0) {
+            memcpy(kq[s], kR, 4 * sizeof(double));
+            memcpy(kw[s], kR + 4, 3 * sizeof(double));
+        }
+    }
+    if (T0) {
+        if (tm == GMS_INTEG_COWELL) {
+            stoermer(h, T0, TR(sim, 1, p->tslot), hT, vk[3], outT);
+            grp_final(tm, 3, h, T0 + 3, vk, outT + 3, hT);
+        } else {
+            grp_final(tm, 6, h, T0, kT, outT, NULL);
+        }
+        if (!gms_finite_n_(outT, 6)) return gms_err_(sim, GMS_ERUN, "t=%.17g: %s: non-finite position or velocity", t + h, p->what);
+    }
+    if (R0) {
+        grp_final(qm, 4, h, R0, kq, outR, hq);
+        grp_final(wm, 3, h, R0 + 4, kw, outR + 4, hw);
+        if (!gms_finite_n_(outR, 7)) return gms_err_(sim, GMS_ERUN, "t=%.17g: %s: non-finite attitude or angular rate", t + h, p->what);
+        double n = gms_q_norm(outR);
+        if (!(n > 1e-3)) return gms_err_(sim, GMS_ERUN, "t=%.17g: %s: degenerate attitude quaternion", t + h, p->what);
+        gms_q_normalize(outR, outR);
+    }
+    return 0;
+}
+
+static void body_prop(gms_sim *sim, int b, gms_prop *p)
+{
+    gms_body_rec *br = &sim->body[b];
+    p->tslot = br->tslot;
+    p->rslot = br->rslot;
+    p->tmethod = br->tmethod;
+    p->wmethod = br->wmethod;
+    p->qmethod = br->qmethod;
+    p->deriv = deriv_body;
+    p->id = b;
+    snprintf(p->what, sizeof p->what, "body \"%.200s\"", gms_body_name(sim, b));
+}
+
+/* Fill ring[1..K-1] of a state by integrating backwards from ring[0]. */
+int gms_integ_start_prop_(gms_sim *sim, const gms_prop *p)
+{
+    double t = gms_sim_time(sim), h = sim->h;
+    int sub = sim->paper_start ? 1 : 8;
+    double T[GMS_TS], R[GMS_RS], T0s[GMS_TS], R0s[GMS_RS];
+    int rc;
+    /* keep the true current entry; step a copy backwards through ring[0] */
+    if (p->tslot >= 0) memcpy(T0s, TR(sim, 0, p->tslot), sizeof T0s);
+    if (p->rslot >= 0) memcpy(R0s, RR(sim, 0, p->rslot), sizeof R0s);
+    for (int j = 1; j < GMS_COWELL_K; j++) {
+        for (int k = 0; k < sub; k++) {
+            double tk = t - (double)(j - 1) * h - (double)k * h / sub;
+            if ((rc = gms_integ_advance_(sim, p, tk, -h / sub, T, R, 0))) goto done;
+            if (p->tslot >= 0) memcpy(TR(sim, 0, p->tslot), T, 6 * sizeof(double));
+            if (p->rslot >= 0) memcpy(RR(sim, 0, p->rslot), R, 7 * sizeof(double));
+        }
+        /* derivative at the new point: one S0 evaluation */
+        double kT[8], kR[8];
+        double *T0 = p->tslot >= 0 ? TR(sim, 0, p->tslot) : NULL;
+        double *R0 = p->rslot >= 0 ? RR(sim, 0, p->rslot) : NULL;
+        if ((rc = p->deriv(sim, p->id, t - j * h, T0, R0, T0 ? kT : NULL, R0 ? kR : NULL))) goto done;
+        if (T0) {
+            memcpy(T0 + 6, kT + 3, 3 * sizeof(double));
+            memcpy(TR(sim, j, p->tslot), T0, GMS_TS * sizeof(double));
+        }
+        if (R0) {
+            memcpy(R0 + 7, kR, 7 * sizeof(double));
+            memcpy(RR(sim, j, p->rslot), R0, GMS_RS * sizeof(double));
+        }
+    }
+    rc = 0;
+done:
+    if (p->tslot >= 0) memcpy(TR(sim, 0, p->tslot), T0s, sizeof T0s);
+    if (p->rslot >= 0) memcpy(RR(sim, 0, p->rslot), R0s, sizeof R0s);
+    /* re-evaluate at the current state so transforms and totals are current */
+    if (!rc) {
+        double kT[8], kR[8];
+        double *T0 = p->tslot >= 0 ? TR(sim, 0, p->tslot) : NULL;
+        double *R0 = p->rslot >= 0 ? RR(sim, 0, p->rslot) : NULL;
+        rc = p->deriv(sim, p->id, t, T0, R0, T0 ? kT : NULL, R0 ? kR : NULL);
+    }
+    return rc;
+}
+
+int gms_integ_start_(gms_sim *sim, int b)
+{
+    gms_prop p;
+    body_prop(sim, b, &p);
+    int rc = gms_integ_start_prop_(sim, &p);
+    if (!rc) sim->body[b].hist_base = sim->step - (GMS_COWELL_K - 1);
+    return rc;
+}
+
+/* ---------------------------------------------------- particle runs */
+/* Zero-mass translational bodies with default gravity and nothing else:
+ * independent of each other, so a run of them is one tight loop over
+ * contiguous slots, the gravity transform evaluated once per stage time. */
+static int advance_fast_run(gms_sim *sim, gms_run *run, double t, double h)
+{
+    gms_xf G[3];
+    const double cs[3] = {0.0, 0.5, 1.0};
+    int gon = sim->grav_on && run->xf_grav >= 0;
+    if (gon)
+        for (int i = 0; i < 3; i++) {
+            const gms_xf *g = gms_xform_eval(sim, run->xf_grav, t + cs[i] * h);
+            if (!g) return GMS_ERUN;
+            G[i] = *g;
+        }
+    const int m = run->tmethod;
+    const int mask = gms_methods_[m].stages;
+    if (m == GMS_INTEG_COWELL && run->hist_ready < sim->step) {
+        /* histories are checked once per run, not per body-step */
+        for (int i = 0; i < run->n; i++) {
+            int b = sim->tslot_owner[run->slot0 + i];
+            if (gms_body_hist_(sim, b) < GMS_COWELL_K) {
+                int rc = gms_integ_start_(sim, b);
+                if (rc) return rc;
+            }
+        }
+        run->hist_ready = INT64_MAX;
+    }
+    for (int i = 0; i < run->n; i++) {
+        int s = run->slot0 + i;
+        double *T0 = TR(sim, 0, s), *T1 = TR(sim, GMS_RING - 1, s);
+        double k[4][8], y[6], v[4][8];
+        const double *hT[GMS_COWELL_K];
+        if (m == GMS_INTEG_COWELL) {
+            for (int j = 0; j < GMS_COWELL_K; j++) hT[j] = TR(sim, j, s) + 6;
+        }
+        k[0][0] = T0[3]; k[0][1] = T0[4]; k[0][2] = T0[5];
+        if (gon) gms_gravity_T_(sim, &G[0], T0, k[0] + 3);
+        else k[0][3] = k[0][4] = k[0][5] = 0;
+        T0[6] = k[0][3]; T0[7] = k[0][4]; T0[8] = k[0][5];
+        v[0][0] = k[0][3]; v[0][1] = k[0][4]; v[0][2] = k[0][5];
+        for (int st = 1; st <= 3; st++) {
+            if (!(mask & (1 << st))) continue;
+            if (m == GMS_INTEG_COWELL) {
+                stoermer(h, T0, TR(sim, 1, s), hT, NULL, y);
+                grp_stage(m, st, 3, h, T0 + 3, v, y + 3, hT);
+            } else {
+                grp_stage(m, st, 6, h, T0, k, y, NULL);
+            }
+            k[st][0] = y[3]; k[st][1] = y[4]; k[st][2] = y[5];
+            if (gon) gms_gravity_T_(sim, &G[st == 3 ? 2 : 1], y, k[st] + 3);
+            else k[st][3] = k[st][4] = k[st][5] = 0;
+            v[st][0] = k[st][3]; v[st][1] = k[st][4]; v[st][2] = k[st][5];
+        }
+        if (m == GMS_INTEG_COWELL) {
+            stoermer(h, T0, TR(sim, 1, s), hT, v[3], T1);
+            grp_final(m, 3, h, T0 + 3, v, T1 + 3, hT);
+        } else {
+            grp_final(m, 6, h, T0, k, T1, NULL);
+        }
+        if (!gms_finite_n_(T1, 6)) return gms_integ_fault_(sim, t + h, sim->tslot_owner[s], "position or velocity");
+    }
+    return 0;
+}
+
+/* ---------------------------------------------------- runs and slots */
+static int is_fast(const gms_sim *sim, int b)
+{
+    const gms_body_rec *br = &sim->body[b];
+    return br->tslot >= 0 && br->rslot < 0 && br->composite < 0 && br->nstage == 0 &&
+           !(br->mass > 0 && br->fvect >= 0);
+}
+
+/* Group the propagation order into runs: maximal sequences of fast bodies
+ * with the same method and gravity transform on consecutive slots. */
+static int build_runs(gms_sim *sim)
+{
+    gms_body_order_(sim);
+    sim->nrun = 0;
+    for (int i = 0; i < sim->norder; i++) {
+        int b = sim->order[i];
+        gms_body_rec *br = &sim->body[b];
+        int fast = is_fast(sim, b);
+        gms_run *last = sim->nrun ? &sim->runs[sim->nrun - 1] : NULL;
+        if (fast && last && last->fast && last->tmethod == br->tmethod && last->xf_grav == br->xf_grav &&
+            last->slot0 + last->n == br->tslot) {
+            last->n++;
+            continue;
+        }
+        gms_run *r = &sim->runs[sim->nrun++];
+        r->fast = fast;
+        r->body = b;
+        r->slot0 = br->tslot;
+        r->n = 1;
+        r->tmethod = br->tmethod;
+        r->xf_grav = br->xf_grav;
+        r->hist_ready = 0;
+    }
+    sim->order_dirty = 0;
+    return 0;
+}
+
+int gms_integ_alloc_(gms_sim *sim)
+{
+    int nt = 0, nr = 0;
+    for (int b = 0; b < sim->nbody; b++) {
+        if (sim->body[b].tframe >= 0) nt++;
+        if (sim->body[b].rframe >= 0) nr++;
+    }
+    int nc = sim->ncompo_cap;
+    sim->tslot_cap = nt + nc;
+    sim->rslot_cap = nr + nc;
+    for (int k = 0; k < GMS_RING; k++) {
+        sim->tring[k] = calloc((size_t)(sim->tslot_cap ? sim->tslot_cap : 1) * GMS_TS, sizeof(double));
+        sim->rring[k] = calloc((size_t)(sim->rslot_cap ? sim->rslot_cap : 1) * GMS_RS, sizeof(double));
+        if (!sim->tring[k] || !sim->rring[k]) return gms_err_(sim, GMS_ENOMEM, "out of memory for states");
+    }
+    sim->tslot_owner = calloc((size_t)sim->tslot_cap + 1, sizeof(int));
+    sim->rslot_owner = calloc((size_t)sim->rslot_cap + 1, sizeof(int));
+    sim->order = calloc((size_t)sim->nbody + 1, sizeof(int));
+    sim->runs = calloc((size_t)sim->nbody + 1, sizeof(gms_run));
+    sim->mass_body = calloc((size_t)sim->nbody + 1, sizeof(int));
+    if (!sim->tslot_owner || !sim->rslot_owner || !sim->order || !sim->runs || !sim->mass_body)
+        return gms_err_(sim, GMS_ENOMEM, "out of memory");
+    /* slots in propagation order, so runs of particles are contiguous */
+    gms_body_order_(sim);
+    for (int i = 0; i < sim->norder; i++) {
+        int b = sim->order[i];
+        gms_body_rec *br = &sim->body[b];
+        if (br->tframe >= 0) {
+            br->tslot = sim->ntslot++;
+            sim->tslot_owner[br->tslot] = b;
+        }
+        if (br->rframe >= 0) {
+            br->rslot = sim->nrslot++;
+            sim->rslot_owner[br->rslot] = b;
+        }
+        br->hist_base = sim->step;
+        if (br->mprop >= 0) sim->mass_body[sim->nmass++] = b;
+    }
+    sim->order_dirty = 1;
+    return 0;
+}
+
+void gms_integ_free_(gms_sim *sim)
+{
+    for (int k = 0; k < GMS_RING; k++) {
+        free(sim->tring[k]);
+        free(sim->rring[k]);
+        sim->tring[k] = sim->rring[k] = NULL;
+    }
+    free(sim->tslot_owner);
+    free(sim->rslot_owner);
+    free(sim->runs);
+    free(sim->mass_body);
+    sim->mass_body = NULL;
+    sim->tslot_owner = sim->rslot_owner = NULL;
+    sim->runs = NULL;
+}
+
+/* Rotate the ring: the newest entry (written into the oldest position)
+ * becomes current.  Pointers move, not data. */
+static void rotate_ring(double **ring)
+{
+    double *newest = ring[GMS_RING - 1];
+    memmove(ring + 1, ring, (GMS_RING - 1) * sizeof *ring);
+    ring[0] = newest;
+}
+
+int gms_integ_step_(gms_sim *sim)
+{
+    double t = gms_sim_time(sim), h = sim->h;
+    int rc;
+    if (sim->order_dirty) build_runs(sim);
+    for (int i = 0; i < sim->nmass; i++)
+        if ((rc = gms_comp_sum_mass_(sim, sim->mass_body[i]))) return rc;
+    for (int i = 0; i < sim->nrun; i++) {
+        gms_run *r = &sim->runs[i];
+        if (r->fast) {
+            if ((rc = advance_fast_run(sim, r, t, h))) return rc;
+            continue;
+        }
+        int b = r->body;
+        gms_body_rec *br = &sim->body[b];
+        if (br->composite >= 0) {
+            if ((rc = gms_composite_advance_(sim, b, t, h))) return rc;
+            continue;
+        }
+        if (br->tslot < 0 && br->rslot < 0) continue;
+        if (needs_history(br) && gms_body_hist_(sim, b) < GMS_COWELL_K && (rc = gms_integ_start_(sim, b))) return rc;
+        double *T1 = br->tslot >= 0 ? TR(sim, GMS_RING - 1, br->tslot) : NULL;
+        double *R1 = br->rslot >= 0 ? RR(sim, GMS_RING - 1, br->rslot) : NULL;
+        gms_prop p;
+        body_prop(sim, b, &p);
+        if ((rc = gms_integ_advance_(sim, &p, t, h, T1, R1, 1))) return rc;
+        /* the body's own transforms now carry the new state */
+        if (R1) gms_body_push_attitude_(sim, b, T1, R1, t + h);
+    }
+    rotate_ring(sim->tring);
+    rotate_ring(sim->rring);
+    sim->step++;
+    return 0;
+}
