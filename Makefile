@@ -19,6 +19,7 @@ TBIN  := $(TSRC:tests/%.c=$(BUILD)/tests/%)
 TSUP  := $(filter-out $(TSRC),$(wildcard tests/*.c))
 TSOBJ := $(TSUP:%.c=$(BUILD)/%.o)
 
+.SECONDARY:
 .PHONY: all test check-test asan fuzz fuzz-run bench symbols clean
 all: $(BUILD)/gms
 
@@ -31,11 +32,28 @@ $(LIB): $(OBJ)
 	@rm -f $@
 	@ar rcs $@ $^
 
-$(BUILD)/gms: $(BUILD)/tools/gms.o $(LIB)
-	$(CC) $(ALLCFLAGS) -o $@ $^ $(LDLIBS)
+TOOLS := $(sort $(wildcard tools/*.c))
+$(BUILD)/gms: $(TOOLS:%.c=$(BUILD)/%.o) $(BUILD)/gen/builtin.o $(LIB)
+	@echo "  LD  $@"
+	@$(CC) $(ALLCFLAGS) -o $@ $^ $(LDLIBS)
+
+# the built-in default scenario: the section-8 example, verbatim
+$(BUILD)/gen/builtin.c: examples/rendezvous.sim
+	@mkdir -p $(dir $@)
+	@{ echo '/* generated from examples/rendezvous.sim */'; \
+	   echo 'extern const char gms_builtin_rendezvous[];'; \
+	   echo 'extern const unsigned long gms_builtin_rendezvous_len;'; \
+	   echo 'const char gms_builtin_rendezvous[] ='; \
+	   sed -e 's/\\/\\\\/g' -e 's/"/\\"/g' -e 's/^/"/' -e 's/$$/\\n"/' $<; \
+	   echo ';'; \
+	   echo 'const unsigned long gms_builtin_rendezvous_len = sizeof gms_builtin_rendezvous - 1;'; } > $@
+
+$(BUILD)/gen/builtin.o: $(BUILD)/gen/builtin.c
+	@$(CC) $(ALLCFLAGS) -c $< -o $@
 
 $(BUILD)/tests/%: $(BUILD)/tests/%.o $(TSOBJ) $(LIB)
-	$(CC) $(ALLCFLAGS) -o $@ $^ $(LDLIBS)
+	@echo "  LD  $@"
+	@$(CC) $(ALLCFLAGS) -o $@ $^ $(LDLIBS)
 
 # the README's test command: every unit and end-to-end test, then the same
 # suite under ASan+UBSan, then the exported-symbol check.

@@ -146,13 +146,15 @@ typedef struct gms_method_desc {
 } gms_method_desc;
 extern const gms_method_desc gms_methods_[GMS_INTEG_COUNT];
 
-typedef struct gms_run {
+typedef struct gms_prun {
     int fast, body, slot0, n, tmethod, xf_grav;
     int64_t hist_ready;
-} gms_run;
+} gms_prun;
 
 struct gms_sim {
     char err[1024];
+    gms_loc err_loc;
+    int err_has_loc;
     int units;
     double t0, h;
     int64_t step;
@@ -187,7 +189,7 @@ struct gms_sim {
     double *tscr_y, *tscr_k, *rscr_y, *rscr_k;
     /* propagation order (children before parent) */
     int *order, norder;
-    gms_run *runs;
+    gms_prun *runs;
     int nrun;
     int *mass_body, nmass;   /* bodies with a mass summation */
     int order_dirty;
@@ -210,6 +212,13 @@ struct gms_sim {
      * gms_sim_quantity users after each step */
     double *qty;              /* [nbody * GMS_QTY_N] */
     int qty_on;
+
+    struct gms_qblock *qblocks;
+    gms_event *events;
+    int nevent, event_cap;
+    gms_log_fn log_fn;
+    void *log_ctx;
+    int stop_requested;
 
     /* scratch buffers for path search (link time) */
     int *bfs_prev, *bfs_queue, *bfs_edge;
@@ -272,6 +281,9 @@ static inline int gms_body_hist_(const gms_sim *sim, int b)
 }
 void gms_integ_coeffs_(double ab[GMS_COWELL_K], double am[GMS_COWELL_K],
                        double st[GMS_COWELL_K], double co[GMS_COWELL_K]);
+
+int  gms_event_run_(gms_sim *sim);
+void gms_quantity_free_(gms_sim *sim);
 
 /* models */
 void gms_model_free_all_(gms_sim *sim);

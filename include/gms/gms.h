@@ -15,6 +15,7 @@
 #include <stdint.h>
 #include <stdio.h>
 #include "gms/math.h"
+#include "gms/scan.h"
 
 #define GMS_VERSION "0.1.0"
 
@@ -289,6 +290,15 @@ int   gms_model_error(gms_model *m, int status, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)))
 #endif
     ;
+/* the same, located at a source position the model saved at Initialize
+ * (gms_scan_loc), so the message points at the offending name */
+int   gms_model_error_at(gms_model *m, int status, gms_loc loc, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 4, 5)))
+#endif
+    ;
+/* location of the last error, if it has one (1) */
+int   gms_sim_error_loc(const gms_sim *sim, gms_loc *loc);
 /* a seeded generator owned by the simulation: one stream per model */
 uint64_t gms_model_rand_u64(gms_model *m);
 double   gms_model_rand_normal(gms_model *m);
@@ -306,5 +316,52 @@ int  gms_sim_param(gms_sim *sim, const char *name, double *v);
  * "<body or model instance>.<quantity>".  Returns a pointer to a double
  * that stays valid and current after each cycle, or NULL. */
 const double *gms_sim_quantity(gms_sim *sim, const char *object, const char *field);
+
+/* ------------------------------------------------------------- events */
+/* Run-time commands in the grammar of the file, at a time or when a
+ * condition becomes true (edge-triggered, once unless `once` is 0). */
+enum gms_action_type {
+    GMS_ACT_METHOD = 1,  /* body: tmethod/wmethod/qmethod (-1 = keep) */
+    GMS_ACT_ATTACH,      /* body attached to body2 */
+    GMS_ACT_DETACH,      /* body */
+    GMS_ACT_SET,         /* model: key = value */
+    GMS_ACT_PRINT,       /* text into the event log */
+    GMS_ACT_STOP         /* end the run after this cycle */
+};
+typedef struct gms_action {
+    int type;
+    int body, body2, model;
+    int tmethod, wmethod, qmethod;
+    char key[64];
+    double value;
+    char text[256];
+} gms_action;
+enum gms_event_kind { GMS_EVENT_AT = 1, GMS_EVENT_WHEN = 2 };
+typedef int (*gms_cond_fn)(void *ctx);   /* 1 true, 0 false, <0 error */
+typedef struct gms_event {
+    int kind;
+    double time;             /* GMS_EVENT_AT: rounded to the step grid */
+    gms_cond_fn cond;        /* GMS_EVENT_WHEN */
+    void *cond_ctx;
+    int once;
+    gms_action action;
+    char label[128];         /* where it came from, for messages */
+    /* run state */
+    int64_t step;
+    int fired, was_true;
+} gms_event;
+int  gms_event_add(gms_sim *sim, const gms_event *ev);
+int  gms_event_count(const gms_sim *sim);
+const gms_event *gms_event_get(const gms_sim *sim, int i);
+/* messages of the run (events, docking, phase changes) go to a log hook */
+typedef void (*gms_log_fn)(void *ctx, double t, const char *msg);
+void gms_sim_set_log(gms_sim *sim, gms_log_fn fn, void *ctx);
+void gms_sim_log(gms_sim *sim, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+/* an event or a model asked the run to end after this cycle */
+int  gms_sim_stop_requested(const gms_sim *sim);
 
 #endif

@@ -162,6 +162,21 @@ int gms_model_error(gms_model *m, int status, const char *fmt, ...)
     return gms_err_(m->sim, status, "model \"%s\": %s", gms_model_name(m), msg);
 }
 
+int gms_model_error_at(gms_model *m, int status, gms_loc loc, const char *fmt, ...)
+{
+    char msg[768];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    int rc = gms_model_error(m, status, "%s", msg);
+    if (loc.file > 0) {
+        m->sim->err_loc = loc;
+        m->sim->err_has_loc = 1;
+    }
+    return rc;
+}
+
 void gms_model_free_all_(gms_sim *sim)
 {
     for (int i = 0; i < sim->nmodel; i++) {

@@ -6,7 +6,10 @@
 
 int gms_verr_(gms_sim *sim, int status, const char *fmt, va_list ap)
 {
-    if (sim) vsnprintf(sim->err, sizeof sim->err, fmt, ap);
+    if (sim) {
+        vsnprintf(sim->err, sizeof sim->err, fmt, ap);
+        sim->err_has_loc = 0;
+    }
     return status;
 }
 
@@ -20,6 +23,13 @@ int gms_err_(gms_sim *sim, int status, const char *fmt, ...)
 }
 
 const char *gms_sim_error(const gms_sim *sim) { return sim ? sim->err : "no simulation"; }
+
+int gms_sim_error_loc(const gms_sim *sim, gms_loc *loc)
+{
+    if (!sim->err_has_loc) return 0;
+    *loc = sim->err_loc;
+    return 1;
+}
 
 /* Grow an array to hold `need` elements; doubles capacity.  NULL on
  * failure with the old block intact. */
@@ -121,6 +131,8 @@ void gms_sim_destroy(gms_sim *sim)
 {
     if (!sim) return;
     gms_model_free_all_(sim);
+    gms_quantity_free_(sim);
+    free(sim->events);
     gms_integ_free_(sim);
     gms_body_free_(sim);
     gms_comp_free_all_(sim);
@@ -198,6 +210,7 @@ int gms_sim_link(gms_sim *sim)
     if ((rc = gms_xform_link_(sim))) return rc;
     if ((rc = gms_body_link_(sim))) return rc;
     sim->linked = 1;
+    if (sim->qblocks) gms_body_quantities_(sim);
     return 0;
 }
 
@@ -206,10 +219,14 @@ int gms_sim_step(gms_sim *sim)
 {
     int rc;
     if (!sim->linked) return gms_err_(sim, GMS_EINPUT, "gms_sim_step before gms_sim_link");
+    if (sim->nevent && (rc = gms_event_run_(sim))) return rc;
     if ((rc = gms_model_run_(sim, GMS_MODEL_ENV))) return rc;
     if ((rc = gms_integ_step_(sim))) return rc;
     if ((rc = gms_model_run_(sim, GMS_MODEL_SENSOR))) return rc;
     if ((rc = gms_model_run_(sim, GMS_MODEL_CTRL))) return rc;
     if ((rc = gms_model_run_(sim, -1))) return rc;   /* output, input */
+    if (sim->qblocks) gms_body_quantities_(sim);
     return 0;
 }
+
+int gms_sim_stop_requested(const gms_sim *sim) { return sim->stop_requested; }

@@ -175,7 +175,7 @@ static int define(gms_pp *pp, const pp_tok *name, const pp_tok *body, int nbody,
     char *text = join_text(body, nbody);
     pp_tok *b = malloc((size_t)(nbody ? nbody : 1) * sizeof *b);
     if (!text || !b) { free(text); free(b); oom(pp); return -1; }
-    memcpy(b, body, (size_t)nbody * sizeof *b);
+    if (nbody) memcpy(b, body, (size_t)nbody * sizeof *b);
     if (m) {
         if (m->live && strcmp(m->text, text) != 0) {
             pwarn(pp, name->loc, "'%s' redefined", m->name);

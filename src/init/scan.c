@@ -12,14 +12,17 @@ int gms_scan_sig(const gms_scan *s, int i)
     return i;
 }
 
-/* the significant token under the cursor, consuming markers */
-static pp_tok *cur(gms_scan *s)
-{
-    s->pos = gms_scan_sig(s, s->pos);
-    return &s->t[s->pos];
-}
+/* the significant token under the cursor (markers before it are not
+ * consumed: the expression parser needs them) */
+static pp_tok *cur(gms_scan *s) { return &s->t[gms_scan_sig(s, s->pos)]; }
 
-static void take(gms_scan *s) { s->prev = s->pos; if (s->pos < s->n - 1) s->pos++; }
+/* consume the significant token under the cursor */
+static void take(gms_scan *s)
+{
+    int i = gms_scan_sig(s, s->pos);
+    s->prev = i;
+    s->pos = i < s->n - 1 ? i + 1 : i;
+}
 
 gms_diags *gms_scan_diags(gms_scan *s) { return s->d; }
 
@@ -56,28 +59,23 @@ static int word_eq(const pp_tok *t, const char *kw)
 
 int gms_scan_keyword(gms_scan *s, const char *kw)
 {
-    int save = s->pos;
     pp_tok *t = cur(s);
     if (word_eq(t, kw)) { take(s); return 1; }
-    s->pos = save;
     return 0;
 }
 
 int gms_scan_keyword_in(gms_scan *s, const char *const *kws, int n, int *which)
 {
-    int save = s->pos;
     pp_tok *t = cur(s);
     for (int i = 0; i < n; i++)
         if (word_eq(t, kws[i])) { if (which) *which = i; take(s); return 1; }
-    s->pos = save;
     return 0;
 }
 
 int gms_scan_ident(gms_scan *s, char *buf, size_t n)
 {
-    int save = s->pos;
     pp_tok *t = cur(s);
-    if (t->kind != PP_IDENT) { s->pos = save; return 0; }
+    if (t->kind != PP_IDENT) return 0;
     if ((size_t)t->len >= n)
         return gms_scan_error(s, "name too long (limit %zu characters)", n ? n - 1 : 0);
     memcpy(buf, t->p, (size_t)t->len); buf[t->len] = 0;
@@ -87,9 +85,8 @@ int gms_scan_ident(gms_scan *s, char *buf, size_t n)
 
 int gms_scan_string(gms_scan *s, char *buf, size_t n)
 {
-    int save = s->pos;
     pp_tok *t = cur(s);
-    if (t->kind != PP_STR) { s->pos = save; return 0; }
+    if (t->kind != PP_STR) return 0;
     if (gms_tok_decode(t, buf, n) >= n)
         return gms_scan_error(s, "string too long (limit %zu characters)", n ? n - 1 : 0);
     take(s);
@@ -98,10 +95,9 @@ int gms_scan_string(gms_scan *s, char *buf, size_t n)
 
 int gms_scan_string_dup(gms_scan *s, char **out)
 {
-    int save = s->pos;
     pp_tok *t = cur(s);
     *out = NULL;
-    if (t->kind != PP_STR) { s->pos = save; return 0; }
+    if (t->kind != PP_STR) return 0;
     size_t len = gms_tok_decode(t, NULL, 0);
     char *b = malloc(len + 1);
     if (!b) { gms_diags_oom(s->d); return -1; }
@@ -113,19 +109,15 @@ int gms_scan_string_dup(gms_scan *s, char **out)
 
 int gms_scan_comma(gms_scan *s)
 {
-    int save = s->pos;
     pp_tok *t = cur(s);
     if (t->kind == PP_PUNCT && t->op == OPC_COMMA) { take(s); return 1; }
-    s->pos = save;
     return 0;
 }
 
 int gms_scan_punct(gms_scan *s, const char *p)
 {
-    int save = s->pos;
     pp_tok *t = cur(s);
     if (t->kind == PP_PUNCT && strcmp(gms_opc_text(t->op), p) == 0) { take(s); return 1; }
-    s->pos = save;
     return 0;
 }
 

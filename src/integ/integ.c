@@ -356,7 +356,7 @@ int gms_integ_start_(gms_sim *sim, int b)
 /* Zero-mass translational bodies with default gravity and nothing else:
  * independent of each other, so a run of them is one tight loop over
  * contiguous slots, the gravity transform evaluated once per stage time. */
-static int advance_fast_run(gms_sim *sim, gms_run *run, double t, double h)
+static int advance_fast_run(gms_sim *sim, gms_prun *run, double t, double h)
 {
     gms_xf G[3];
     const double cs[3] = {0.0, 0.5, 1.0};
@@ -369,7 +369,7 @@ static int advance_fast_run(gms_sim *sim, gms_run *run, double t, double h)
         }
     const int m = run->tmethod;
     const int mask = gms_methods_[m].stages;
-    if (m == GMS_INTEG_COWELL && run->hist_ready < sim->step) {
+    if (m == GMS_INTEG_COWELL && !run->hist_ready) {
         /* histories are checked once per run, not per body-step */
         for (int i = 0; i < run->n; i++) {
             int b = sim->tslot_owner[run->slot0 + i];
@@ -378,7 +378,7 @@ static int advance_fast_run(gms_sim *sim, gms_run *run, double t, double h)
                 if (rc) return rc;
             }
         }
-        run->hist_ready = INT64_MAX;
+        run->hist_ready = 1;
     }
     for (int i = 0; i < run->n; i++) {
         int s = run->slot0 + i;
@@ -435,13 +435,13 @@ static int build_runs(gms_sim *sim)
         int b = sim->order[i];
         gms_body_rec *br = &sim->body[b];
         int fast = is_fast(sim, b);
-        gms_run *last = sim->nrun ? &sim->runs[sim->nrun - 1] : NULL;
+        gms_prun *last = sim->nrun ? &sim->runs[sim->nrun - 1] : NULL;
         if (fast && last && last->fast && last->tmethod == br->tmethod && last->xf_grav == br->xf_grav &&
             last->slot0 + last->n == br->tslot) {
             last->n++;
             continue;
         }
-        gms_run *r = &sim->runs[sim->nrun++];
+        gms_prun *r = &sim->runs[sim->nrun++];
         r->fast = fast;
         r->body = b;
         r->slot0 = br->tslot;
@@ -472,7 +472,7 @@ int gms_integ_alloc_(gms_sim *sim)
     sim->tslot_owner = calloc((size_t)sim->tslot_cap + 1, sizeof(int));
     sim->rslot_owner = calloc((size_t)sim->rslot_cap + 1, sizeof(int));
     sim->order = calloc((size_t)sim->nbody + 1, sizeof(int));
-    sim->runs = calloc((size_t)sim->nbody + 1, sizeof(gms_run));
+    sim->runs = calloc((size_t)sim->nbody + 1, sizeof(gms_prun));
     sim->mass_body = calloc((size_t)sim->nbody + 1, sizeof(int));
     if (!sim->tslot_owner || !sim->rslot_owner || !sim->order || !sim->runs || !sim->mass_body)
         return gms_err_(sim, GMS_ENOMEM, "out of memory");
@@ -529,7 +529,7 @@ int gms_integ_step_(gms_sim *sim)
     for (int i = 0; i < sim->nmass; i++)
         if ((rc = gms_comp_sum_mass_(sim, sim->mass_body[i]))) return rc;
     for (int i = 0; i < sim->nrun; i++) {
-        gms_run *r = &sim->runs[i];
+        gms_prun *r = &sim->runs[i];
         if (r->fast) {
             if ((rc = advance_fast_run(sim, r, t, h))) return rc;
             continue;

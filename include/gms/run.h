@@ -1,0 +1,36 @@
+/* gms run driver: the executive loop with outputs (states.csv, print.txt,
+ * events.log) written by the I/O task, interruption and faults. */
+#ifndef GMS_RUN_H
+#define GMS_RUN_H
+#include <signal.h>
+#include "gms/gms.h"
+
+typedef struct gms_run_opts {
+    const char *outdir;          /* created if missing */
+    const char *title;
+    double tstop;                /* absolute stop time */
+    double log_dt;               /* states.csv interval (0 = every step) */
+    double print_dt;             /* print.txt interval (0 = every step) */
+    /* set asynchronously (signal handler) to the signal number to stop */
+    volatile sig_atomic_t *interrupt;
+    /* progress about every 0.25 s of wall time: t, fraction, speed (sim
+     * seconds per wall second) */
+    void (*progress)(void *ctx, double t, double frac, double speed);
+    void *progress_ctx;
+    /* every event-log line, also written to events.log */
+    gms_log_fn log;
+    void *log_ctx;
+} gms_run_opts;
+
+typedef struct gms_run_result {
+    int status;                  /* 0, GMS_ERUN, GMS_EIO, or GMS_EINPUT */
+    int signal;                  /* the signal that stopped it, or 0 */
+    int64_t steps;
+    double t_end, wall;
+    char msg[1024];
+} gms_run_result;
+
+/* 0 on success; otherwise the status, with the message in res->msg */
+int gms_run(gms_sim *sim, const gms_run_opts *opts, gms_run_result *res);
+
+#endif

@@ -1,0 +1,212 @@
+/* Run-time reconfiguration: events at a time or when a condition becomes
+ * true, and named quantities ("Body.x", "Radar.range") that conditions,
+ * logging and telemetry share.  The paper: the initialization calls "might
+ * also be used during execution to dynamically reconfigure the simulation". */
+#include "internal.h"
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+/* ------------------------------------------------------- quantities */
+static const char *const body_fields[] = {"x", "y", "z", "vx", "vy", "vz", "q0", "q1", "q2", "q3",
+                                          "wx", "wy", "wz", "mass", "attached", NULL};
+
+#define QBLOCK 64
+struct gms_qblock {
+    struct gms_qblock *next;
+    int n;
+    int body[QBLOCK], field[QBLOCK];
+    double value[QBLOCK];
+};
+
+static double body_field(const gms_sim *sim, int b, int f)
+{
+    gms_state st;
+    int ok = gms_body_state(sim, b, &st);
+    switch (f) {
+    case 0: case 1: case 2: return (ok & 1) ? st.r[f] : NAN;
+    case 3: case 4: case 5: return (ok & 1) ? st.v[f - 3] : NAN;
+    case 6: case 7: case 8: case 9: return (ok & 2) ? st.q[f - 6] : NAN;
+    case 10: case 11: case 12: return (ok & 2) ? st.w[f - 10] : NAN;
+    case 13: return sim->body[b].mass;
+    case 14: return sim->body[b].composite >= 0 ? 1.0 : 0.0;
+    }
+    return NAN;
+}
+
+void gms_body_quantities_(gms_sim *sim)
+{
+    for (struct gms_qblock *q = sim->qblocks; q; q = q->next)
+        for (int i = 0; i < q->n; i++) q->value[i] = body_field(sim, q->body[i], q->field[i]);
+}
+
+const double *gms_sim_quantity(gms_sim *sim, const char *object, const char *field)
+{
+    int b = gms_body_find(sim, object);
+    if (b >= 0) {
+        int f = 0;
+        while (body_fields[f] && strcasecmp(body_fields[f], field)) f++;
+        if (!body_fields[f]) {
+            gms_err_(sim, GMS_EINPUT, "body \"%s\" has no quantity \"%s\" (it has x y z vx vy vz q0 q1 q2 q3 "
+                     "wx wy wz mass attached)", object, field);
+            return NULL;
+        }
+        for (struct gms_qblock *q = sim->qblocks; q; q = q->next)
+            for (int i = 0; i < q->n; i++)
+                if (q->body[i] == b && q->field[i] == f) return &q->value[i];
+        struct gms_qblock *q = sim->qblocks;
+        if (!q || q->n == QBLOCK) {
+            q = calloc(1, sizeof *q);
+            if (!q) {
+                gms_err_(sim, GMS_ENOMEM, "out of memory");
+                return NULL;
+            }
+            q->next = sim->qblocks;
+            sim->qblocks = q;
+        }
+        q->body[q->n] = b;
+        q->field[q->n] = f;
+        q->value[q->n] = sim->linked ? body_field(sim, b, f) : NAN;
+        return &q->value[q->n++];
+    }
+    int m = gms_model_find(sim, object);
+    if (m >= 0) {
+        gms_model *md = sim->model[m];
+        const char *names[128];
+        const double *vals[128];
+        int n = md->cls->outputs ? md->cls->outputs(md, names, vals, 128) : 0;
+        for (int i = 0; i < n; i++)
+            if (strcasecmp(names[i], field) == 0) return vals[i];
+        char list[512] = "";
+        size_t k = 0;
+        for (int i = 0; i < n && k < sizeof list - 40; i++)
+            k += (size_t)snprintf(list + k, sizeof list - k, "%s%s", i ? " " : "", names[i]);
+        gms_err_(sim, GMS_EINPUT, "model \"%s\" has no output \"%s\"%s%s", object, field, n ? " (it has: " : "",
+                 n ? list : "");
+        if (n && strlen(sim->err) < sizeof sim->err - 2) strcat(sim->err, ")");
+        return NULL;
+    }
+    gms_err_(sim, GMS_EINPUT, "no body or model instance named \"%s\"", object);
+    return NULL;
+}
+
+void gms_quantity_free_(gms_sim *sim)
+{
+    struct gms_qblock *q = sim->qblocks;
+    while (q) {
+        struct gms_qblock *n = q->next;
+        free(q);
+        q = n;
+    }
+    sim->qblocks = NULL;
+}
+
+/* ------------------------------------------------------- events */
+int gms_event_add(gms_sim *sim, const gms_event *ev)
+{
+    if (ev->kind == GMS_EVENT_AT && !isfinite(ev->time))
+        return gms_err_(sim, GMS_EINPUT, "event time must be finite");
+    if (ev->kind == GMS_EVENT_WHEN && !ev->cond) return gms_err_(sim, GMS_EINPUT, "event without condition");
+    gms_event *e = gms_grow_(sim->events, &sim->event_cap, sim->nevent + 1, sizeof *e);
+    if (!e) return gms_err_(sim, GMS_ENOMEM, "out of memory");
+    sim->events = e;
+    e[sim->nevent] = *ev;
+    e[sim->nevent].fired = 0;
+    e[sim->nevent].was_true = 0;
+    /* times off the step grid are rounded to the nearest step */
+    if (ev->kind == GMS_EVENT_AT) e[sim->nevent].step = (int64_t)llround((ev->time - sim->t0) / sim->h);
+    return sim->nevent++;
+}
+
+int gms_event_count(const gms_sim *sim) { return sim->nevent; }
+const gms_event *gms_event_get(const gms_sim *sim, int i)
+{
+    return (i >= 0 && i < sim->nevent) ? &sim->events[i] : NULL;
+}
+
+void gms_sim_set_log(gms_sim *sim, gms_log_fn fn, void *ctx)
+{
+    sim->log_fn = fn;
+    sim->log_ctx = ctx;
+}
+
+void gms_sim_log(gms_sim *sim, const char *fmt, ...)
+{
+    if (!sim->log_fn) return;
+    char msg[1024];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    sim->log_fn(sim->log_ctx, gms_sim_time(sim), msg);
+}
+
+static int do_action(gms_sim *sim, const gms_action *a)
+{
+    int rc = 0;
+    switch (a->type) {
+    case GMS_ACT_METHOD:
+        rc = gms_body_set_methods(sim, a->body, a->tmethod, a->wmethod, a->qmethod);
+        if (!rc) {
+            int tm, wm, qm;
+            gms_body_methods(sim, a->body, &tm, &wm, &qm);
+            gms_sim_log(sim, "body \"%s\": methods now translation %s, rate %s, quaternion %s",
+                        gms_body_name(sim, a->body), gms_integ_name(tm), gms_integ_name(wm), gms_integ_name(qm));
+        }
+        break;
+    case GMS_ACT_ATTACH:
+        rc = gms_body_attach(sim, a->body, a->body2);
+        if (!rc) gms_sim_log(sim, "attached \"%s\" to \"%s\"", gms_body_name(sim, a->body), gms_body_name(sim, a->body2));
+        break;
+    case GMS_ACT_DETACH:
+        rc = gms_body_detach(sim, a->body);
+        if (!rc) gms_sim_log(sim, "detached \"%s\"", gms_body_name(sim, a->body));
+        break;
+    case GMS_ACT_SET: {
+        gms_model *m = sim->model[a->model];
+        if (!m->cls->command) {
+            rc = gms_err_(sim, GMS_ERUN, "model \"%s\" takes no run-time parameters", gms_model_name(m));
+            break;
+        }
+        rc = m->cls->command(m, a->key, a->value);
+        if (!rc) gms_sim_log(sim, "model \"%s\": %s = %.17g", gms_model_name(m), a->key, a->value);
+        break;
+    }
+    case GMS_ACT_PRINT:
+        gms_sim_log(sim, "%s", a->text);
+        break;
+    case GMS_ACT_STOP:
+        sim->stop_requested = 1;
+        gms_sim_log(sim, "stop: %s", a->text[0] ? a->text : "requested by event");
+        break;
+    default:
+        rc = gms_err_(sim, GMS_ERUN, "unknown event action %d", a->type);
+    }
+    return rc;
+}
+
+/* At the start of a cycle: time events due now, and conditions that have
+ * become true since the last cycle (edge-triggered). */
+int gms_event_run_(gms_sim *sim)
+{
+    for (int i = 0; i < sim->nevent; i++) {
+        gms_event *e = &sim->events[i];
+        if (e->fired && e->once) continue;
+        int fire = 0;
+        if (e->kind == GMS_EVENT_AT) {
+            fire = e->step == sim->step;
+        } else {
+            int v = e->cond(e->cond_ctx);
+            if (v < 0) return gms_err_(sim, GMS_ERUN, "t=%.17g: event condition could not be evaluated",
+                                       gms_sim_time(sim));
+            fire = v && !e->was_true;
+            e->was_true = v;
+        }
+        if (!fire) continue;
+        e->fired = 1;
+        int rc = do_action(sim, &e->action);
+        if (rc) return rc == GMS_EINPUT ? GMS_ERUN : rc;
+    }
+    return 0;
+}

@@ -1,0 +1,286 @@
+/* The output task: buffers filled by the computation and drained by a
+ * separate I/O thread (paper, section 9: "a single computation task and a
+ * separate input/output interface task"), so the step loop never waits on
+ * a file.  Each channel is a single-producer single-consumer byte ring of
+ * fixed size, allocated when opened.  Records are either raw text or
+ * binary state rows that the I/O thread formats, so the computation does
+ * no number formatting for states.csv.
+ *
+ * If the I/O thread falls behind by a whole ring, the producer waits (no
+ * data is ever dropped).  A write error is remembered and reported by the
+ * next call and by gms_io_close; nothing is silently truncated. */
+#include "gms/io.h"
+#include <errno.h>
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define REC_TEXT  1
+#define REC_STATE 2
+
+typedef struct rec_hdr {
+    uint32_t type, len;
+} rec_hdr;
+
+typedef struct channel {
+    FILE *f;
+    char *path;
+    unsigned char *buf;
+    size_t cap;
+    size_t head, tail;     /* head: producer, tail: consumer (monotonic) */
+    int err;               /* errno of the first failure */
+    char line[1024];
+} channel;
+
+struct gms_io {
+    pthread_t th;
+    pthread_mutex_t mu;
+    pthread_cond_t more, room;
+    int started, stop;
+    int nch;
+    channel ch[GMS_IO_MAX_CHANNELS];
+    gms_io_format_fn fmt;
+    void *fmt_ctx;
+    char errmsg[512];
+};
+
+/* copy out of / into the ring with wrap-around */
+static void ring_put(channel *c, size_t at, const void *p, size_t n)
+{
+    size_t o = at % c->cap, k = c->cap - o < n ? c->cap - o : n;
+    memcpy(c->buf + o, p, k);
+    memcpy(c->buf, (const unsigned char *)p + k, n - k);
+}
+
+static void ring_get(const channel *c, size_t at, void *p, size_t n)
+{
+    size_t o = at % c->cap, k = c->cap - o < n ? c->cap - o : n;
+    memcpy(p, c->buf + o, k);
+    memcpy((unsigned char *)p + k, c->buf, n - k);
+}
+
+static void write_out(gms_io *io, channel *c, const void *p, size_t n)
+{
+    if (c->err || !n) return;
+    if (fwrite(p, 1, n, c->f) != n) {
+        int e = errno ? errno : EIO;
+        pthread_mutex_lock(&io->mu);
+        c->err = e;
+        snprintf(io->errmsg, sizeof io->errmsg, "%s: write failed: %s", c->path, strerror(e));
+        pthread_cond_broadcast(&io->room);
+        pthread_mutex_unlock(&io->mu);
+    }
+}
+
+/* drain every channel; called by the I/O thread without the lock held for
+ * the writes themselves */
+static void drain(gms_io *io)
+{
+    for (int i = 0; i < io->nch; i++) {
+        channel *c = &io->ch[i];
+        pthread_mutex_lock(&io->mu);
+        size_t head = c->head;
+        pthread_mutex_unlock(&io->mu);
+        size_t tail = c->tail;
+        while (tail < head) {
+            rec_hdr h;
+            ring_get(c, tail, &h, sizeof h);
+            unsigned char tmp[4096];
+            size_t done = 0;
+            if (h.type == REC_STATE) {
+                ring_get(c, tail + sizeof h, tmp, h.len);
+                if (io->fmt) {
+                    int n = io->fmt(io->fmt_ctx, tmp, h.len, c->line, sizeof c->line);
+                    if (n > 0) write_out(io, c, c->line, (size_t)n);
+                }
+            } else {
+                while (done < h.len) {
+                    size_t k = h.len - done < sizeof tmp ? h.len - done : sizeof tmp;
+                    ring_get(c, tail + sizeof h + done, tmp, k);
+                    write_out(io, c, tmp, k);
+                    done += k;
+                }
+            }
+            tail += sizeof h + ((h.len + 7) & ~(size_t)7);
+        }
+        if (tail != c->tail) {
+            pthread_mutex_lock(&io->mu);
+            c->tail = tail;
+            pthread_cond_broadcast(&io->room);
+            pthread_mutex_unlock(&io->mu);
+        }
+    }
+}
+
+static int pending(const gms_io *io)
+{
+    for (int i = 0; i < io->nch; i++)
+        if (io->ch[i].head != io->ch[i].tail) return 1;
+    return 0;
+}
+
+static void *io_main(void *arg)
+{
+    gms_io *io = arg;
+    for (;;) {
+        pthread_mutex_lock(&io->mu);
+        while (!io->stop && !pending(io)) pthread_cond_wait(&io->more, &io->mu);
+        int stop = io->stop && !pending(io);
+        pthread_mutex_unlock(&io->mu);
+        if (stop) break;
+        drain(io);
+    }
+    return NULL;
+}
+
+gms_io *gms_io_open(gms_io_format_fn fmt, void *ctx)
+{
+    gms_io *io = calloc(1, sizeof *io);
+    if (!io) return NULL;
+    io->fmt = fmt;
+    io->fmt_ctx = ctx;
+    pthread_mutex_init(&io->mu, NULL);
+    pthread_cond_init(&io->more, NULL);
+    pthread_cond_init(&io->room, NULL);
+    return io;
+}
+
+int gms_io_add_file(gms_io *io, const char *path, size_t ring_bytes)
+{
+    if (io->started || io->nch == GMS_IO_MAX_CHANNELS) {
+        snprintf(io->errmsg, sizeof io->errmsg, "too many output files");
+        return -1;
+    }
+    channel *c = &io->ch[io->nch];
+    memset(c, 0, sizeof *c);
+    c->f = fopen(path, "w");
+    if (!c->f) {
+        snprintf(io->errmsg, sizeof io->errmsg, "%s: cannot open for writing: %s", path, strerror(errno));
+        return -1;
+    }
+    size_t cap = 64;
+    while (cap < ring_bytes) cap *= 2;
+    c->cap = cap;
+    c->buf = malloc(cap);
+    c->path = malloc(strlen(path) + 1);
+    if (!c->buf || !c->path) {
+        fclose(c->f);
+        free(c->buf);
+        free(c->path);
+        snprintf(io->errmsg, sizeof io->errmsg, "out of memory");
+        return -1;
+    }
+    strcpy(c->path, path);
+    return io->nch++;
+}
+
+int gms_io_start(gms_io *io)
+{
+    if (io->started) return 0;
+    if (pthread_create(&io->th, NULL, io_main, io)) {
+        snprintf(io->errmsg, sizeof io->errmsg, "cannot start the I/O thread");
+        return -1;
+    }
+    io->started = 1;
+    return 0;
+}
+
+static int put(gms_io *io, int ch, uint32_t type, const void *p, size_t n)
+{
+    if (ch < 0 || ch >= io->nch) return -1;
+    channel *c = &io->ch[ch];
+    size_t need = sizeof(rec_hdr) + ((n + 7) & ~(size_t)7);
+    if (need > c->cap) {
+        /* split oversized text so it always fits */
+        if (type != REC_TEXT) return -1;
+        size_t chunk = c->cap / 2 - sizeof(rec_hdr);
+        for (size_t o = 0; o < n; o += chunk)
+            if (put(io, ch, type, (const char *)p + o, n - o < chunk ? n - o : chunk)) return -1;
+        return 0;
+    }
+    pthread_mutex_lock(&io->mu);
+    while (c->head + need - c->tail > c->cap && !c->err) {
+        if (!io->started) {
+            pthread_mutex_unlock(&io->mu);
+            drain(io);
+            pthread_mutex_lock(&io->mu);
+            continue;
+        }
+        pthread_cond_signal(&io->more);
+        pthread_cond_wait(&io->room, &io->mu);
+    }
+    size_t head = c->head;
+    pthread_mutex_unlock(&io->mu);
+    rec_hdr h = {type, (uint32_t)n};
+    ring_put(c, head, &h, sizeof h);
+    ring_put(c, head + sizeof h, p, n);
+    pthread_mutex_lock(&io->mu);
+    c->head = head + need;
+    int err = c->err;
+    pthread_cond_signal(&io->more);
+    pthread_mutex_unlock(&io->mu);
+    return err ? -1 : 0;
+}
+
+int gms_io_text(gms_io *io, int ch, const char *s, size_t n) { return put(io, ch, REC_TEXT, s, n); }
+
+int gms_io_record(gms_io *io, int ch, const void *rec, size_t n)
+{
+    if (n > 4096) return -1;
+    return put(io, ch, REC_STATE, rec, n);
+}
+
+/* Wait until everything queued so far is written and flushed. */
+int gms_io_flush(gms_io *io)
+{
+    if (io->started) {
+        pthread_mutex_lock(&io->mu);
+        while (pending(io)) {
+            pthread_cond_signal(&io->more);
+            pthread_cond_wait(&io->room, &io->mu);
+        }
+        pthread_mutex_unlock(&io->mu);
+    } else {
+        drain(io);
+    }
+    int bad = 0;
+    for (int i = 0; i < io->nch; i++) {
+        channel *c = &io->ch[i];
+        if (!c->err && fflush(c->f)) {
+            c->err = errno ? errno : EIO;
+            snprintf(io->errmsg, sizeof io->errmsg, "%s: write failed: %s", c->path, strerror(c->err));
+        }
+        if (c->err) bad = 1;
+    }
+    return bad ? -1 : 0;
+}
+
+int gms_io_close(gms_io *io)
+{
+    if (!io) return 0;
+    int rc = gms_io_flush(io);
+    if (io->started) {
+        pthread_mutex_lock(&io->mu);
+        io->stop = 1;
+        pthread_cond_broadcast(&io->more);
+        pthread_mutex_unlock(&io->mu);
+        pthread_join(io->th, NULL);
+    }
+    for (int i = 0; i < io->nch; i++) {
+        channel *c = &io->ch[i];
+        if (fclose(c->f) && !c->err) {
+            c->err = errno ? errno : EIO;
+            snprintf(io->errmsg, sizeof io->errmsg, "%s: close failed: %s", c->path, strerror(c->err));
+            rc = -1;
+        }
+        free(c->buf);
+        free(c->path);
+    }
+    pthread_mutex_destroy(&io->mu);
+    pthread_cond_destroy(&io->more);
+    pthread_cond_destroy(&io->room);
+    free(io);
+    return rc;
+}
+
+const char *gms_io_error(const gms_io *io) { return io->errmsg[0] ? io->errmsg : "no error"; }

@@ -1,0 +1,1143 @@
+/* The executive and application command levels of the initialization
+ * processor (paper, section 7, levels 2 and 3), and the link step that turns
+ * what the file said into a gms_sim.
+ *
+ * Definitions (Frame, Body, model instances) take effect as they are read;
+ * references to names are recorded with their source location and resolved
+ * after the whole file is read, so names may be used before they are
+ * defined, and every unresolved name is reported where it was written. */
+#include "gms/init.h"
+#include "init/pp.h"
+#include "internal.h"
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+typedef struct ref {
+    char *name;
+    gms_loc loc;
+} ref;
+
+typedef struct xdecl {
+    char *name;
+    gms_loc loc;
+    ref to, from;
+    int kind;          /* 0 none, 1 constant, 3 static, 5 using */
+    gms_loc cloc;
+    double M[9], d[3];
+    int has_d;
+    ref p, q;
+    int id;
+} xdecl;
+
+typedef struct bdecl {
+    int id;
+    gms_loc loc;
+    ref parent;
+    char *state;
+    ref init_frame;
+    double pos[3], vel[3], w[3], euler[3];
+    int has_pos, has_vel, has_w, has_euler;
+    gms_euler_seq seq;
+    gms_loc pos_loc;
+    ref tframe, rframe, qframe;
+    int tmethod, wmethod, qmethod;
+    gms_loc tloc, rloc, qloc;
+    char *mprop;
+    ref mframe;
+    gms_loc mass_loc, inertia_loc;
+    int has_mass, has_J, has_cg;
+    double mass, cg[3], J[6];
+    ref cg_frame;
+    char *fname, *mname;
+    ref fframe, mvframe;
+} bdecl;
+
+typedef struct qcell {
+    ref obj;
+    char *field;
+    const double *src;
+    double val;
+} qcell;
+
+typedef struct edecl {
+    gms_loc loc;
+    int kind, after;
+    double time;
+    gms_expr *cond;
+    int cell0, ncell;
+    gms_action act;
+    ref body, body2, model;
+    gms_scenario *sc;
+} edecl;
+
+typedef struct mdecl {
+    gms_loc loc;
+    int id;
+} mdecl;
+
+struct gms_scenario {
+    gms_diags *d;
+    gms_pp *pp;
+    gms_sim *sim;
+    char **defs;
+    int ndefs;
+    xdecl *x;
+    int nx, xcap;
+    bdecl *b;
+    int nb, bcap;
+    edecl *e;
+    int ne, ecap;
+    qcell **cell;           /* individually allocated: compiled
+                               conditions hold their addresses */
+    int ncell, cellcap;
+    mdecl *m;
+    int nm, mcap;
+    gms_loc *frame_loc;
+    int nframe_loc, frame_loc_cap;
+    int cur_x, cur_b;       /* most recent Transform / Body */
+    int units_given, dim_seen;
+    gms_loc units_loc;
+    int grav_cmd, grav_on, grav_deg;
+    double grav_gm, grav_re;
+    int grav_has_gm, grav_has_re, grav_has_deg;
+    double duration_override, logdt_override;
+    int has_duration_override, has_logdt_override;
+    gms_params par;
+    const char *path;
+    int linked;
+};
+
+static char *dup_str(const char *s)
+{
+    size_t n = strlen(s) + 1;
+    char *p = malloc(n);
+    if (p) memcpy(p, s, n);
+    return p;
+}
+
+gms_scenario *gms_scenario_new(void)
+{
+    gms_scenario *sc = calloc(1, sizeof *sc);
+    if (!sc) return NULL;
+    sc->d = gms_diags_new();
+    sc->sim = gms_sim_create();
+    if (!sc->d || !sc->sim) {
+        gms_diags_free(sc->d);
+        gms_sim_destroy(sc->sim);
+        free(sc);
+        return NULL;
+    }
+    sc->cur_x = sc->cur_b = -1;
+    sc->grav_on = 1;
+    return sc;
+}
+
+static void free_ref(ref *r) { free(r->name); }
+
+void gms_scenario_free(gms_scenario *sc)
+{
+    if (!sc) return;
+    for (int i = 0; i < sc->nx; i++) {
+        xdecl *x = &sc->x[i];
+        free(x->name);
+        free_ref(&x->to);
+        free_ref(&x->from);
+        free_ref(&x->p);
+        free_ref(&x->q);
+    }
+    for (int i = 0; i < sc->nb; i++) {
+        bdecl *b = &sc->b[i];
+        free_ref(&b->parent);
+        free(b->state);
+        free_ref(&b->init_frame);
+        free_ref(&b->tframe);
+        free_ref(&b->rframe);
+        free_ref(&b->qframe);
+        free(b->mprop);
+        free_ref(&b->mframe);
+        free_ref(&b->cg_frame);
+        free(b->fname);
+        free(b->mname);
+        free_ref(&b->fframe);
+        free_ref(&b->mvframe);
+    }
+    for (int i = 0; i < sc->ne; i++) {
+        gms_expr_free(sc->e[i].cond);
+        free_ref(&sc->e[i].body);
+        free_ref(&sc->e[i].body2);
+        free_ref(&sc->e[i].model);
+    }
+    for (int i = 0; i < sc->ncell; i++) {
+        free_ref(&sc->cell[i]->obj);
+        free(sc->cell[i]->field);
+        free(sc->cell[i]);
+    }
+    for (int i = 0; i < sc->ndefs; i++) free(sc->defs[i]);
+    free(sc->defs);
+    free(sc->x);
+    free(sc->b);
+    free(sc->e);
+    free(sc->cell);
+    free(sc->m);
+    free(sc->frame_loc);
+    gms_sim_destroy(sc->sim);
+    gms_pp_free(sc->pp);
+    gms_diags_free(sc->d);
+    free(sc);
+}
+
+gms_sim *gms_scenario_sim(gms_scenario *sc) { return sc->sim; }
+gms_diags *gms_scenario_diags(gms_scenario *sc) { return sc->d; }
+const gms_params *gms_scenario_params(const gms_scenario *sc) { return &sc->par; }
+
+int gms_scenario_define(gms_scenario *sc, const char *arg)
+{
+    char **d = realloc(sc->defs, (size_t)(sc->ndefs + 1) * sizeof *d);
+    if (!d) return -1;
+    sc->defs = d;
+    if (!(d[sc->ndefs] = dup_str(arg))) return -1;
+    sc->ndefs++;
+    return 0;
+}
+
+void gms_scenario_set_duration(gms_scenario *sc, double duration)
+{
+    sc->duration_override = duration;
+    sc->has_duration_override = 1;
+    sc->par.tstop = sc->par.t0 + duration;
+}
+
+void gms_scenario_set_log_dt(gms_scenario *sc, double dt)
+{
+    sc->logdt_override = dt;
+    sc->has_logdt_override = 1;
+    sc->par.log_dt = dt;
+}
+
+/* ------------------------------------------------------------ helpers */
+#define GROW(arr, n, cap)                                                             \
+    (((n) < (cap)) ? 0                                                                \
+                   : ((tmp_ = gms_grow_((arr), &(cap), (n) + 1, sizeof *(arr))) ? ((arr) = tmp_, 0) : -1))
+
+static int oom(gms_scan *s) { return gms_scan_error(s, "out of memory"); }
+
+/* a string argument naming something: required */
+static int want_name(gms_scan *s, ref *r, const char *what)
+{
+    gms_loc loc = gms_scan_loc(s);
+    char *p = NULL;
+    int rc = gms_scan_string_dup(s, &p);
+    if (rc < 0) return -1;
+    if (rc == 0) return gms_scan_error(s, "expected the %s name (a quoted string)", what);
+    if (!*p) {
+        free(p);
+        return gms_scan_error_at(s, loc, "empty %s name", what);
+    }
+    free(r->name);
+    r->name = p;
+    r->loc = loc;
+    return 1;
+}
+
+static int want_string(gms_scan *s, char **out, const char *what)
+{
+    char *p = NULL;
+    int rc = gms_scan_string_dup(s, &p);
+    if (rc < 0) return -1;
+    if (rc == 0) return gms_scan_error(s, "expected %s (a quoted string)", what);
+    free(*out);
+    *out = p;
+    return 1;
+}
+
+static int want_numbers(gms_scan *s, double *v, int n, const char *what)
+{
+    int rc = gms_scan_numbers(s, v, n);
+    if (rc < 0) return -1;
+    if (rc == 0) return gms_scan_error(s, "expected %d numbers for %s", n, what);
+    return 1;
+}
+
+static int want_method(gms_scan *s, int *m)
+{
+    gms_loc loc = gms_scan_loc(s);
+    char buf[64];
+    int rc = gms_scan_string(s, buf, sizeof buf);
+    if (rc < 0) return -1;
+    if (rc == 0) return gms_scan_error(s, "expected an integration method name (a quoted string)");
+    int k = gms_integ_find(buf);
+    if (k < 0) {
+        const char *c[GMS_INTEG_COUNT];
+        for (int i = 0; i < GMS_INTEG_COUNT; i++) c[i] = gms_integ_name(i);
+        const char *near = gms_diag_nearest(buf, c, GMS_INTEG_COUNT);
+        return gms_scan_error_at(s, loc,
+                                 "unknown integration method \"%s\"%s%s%s (methods: rectangular, trapezoidal, RK4, "
+                                 "Cowell)", buf, near ? "; did you mean \"" : "", near ? near : "", near ? "\"?" : "");
+    }
+    *m = k;
+    return 1;
+}
+
+static int need_body(gms_scenario *sc, gms_scan *s, const char *cmd)
+{
+    if (sc->cur_b < 0) return gms_scan_error(s, "%s needs a Body command before it", cmd);
+    return 0;
+}
+
+static void dimensioned(gms_scenario *sc) { sc->dim_seen = 1; }
+
+/* ------------------------------------------------------- named quantities */
+static const double *resolve_qty(void *ctx, gms_scan *s, const gms_expr_ref *r)
+{
+    gms_scenario *sc = ctx;
+    void *tmp_;
+    if (!r->field) {
+        gms_scan_error_at(s, r->loc, "\"%s\" needs a quantity: write \"%s\".x or \"%s\".range", r->name, r->name, r->name);
+        return NULL;
+    }
+    if (GROW(sc->cell, sc->ncell, sc->cellcap)) return NULL;
+    qcell *c = calloc(1, sizeof *c);
+    if (!c) return NULL;
+    sc->cell[sc->ncell++] = c;
+    c->obj.name = dup_str(r->name);
+    c->obj.loc = r->loc;
+    c->field = dup_str(r->field);
+    if (!c->obj.name || !c->field) return NULL;
+    c->val = NAN;
+    return &c->val;
+}
+
+/* ------------------------------------------------------------ commands */
+static int cmd_frame(gms_scenario *sc, gms_scan *s)
+{
+    gms_loc loc = gms_scan_loc(s);
+    char *name = NULL;
+    int rc = want_string(s, &name, "the frame name");
+    if (rc <= 0) return rc;
+    if (!strcmp(name, "inertial") || !strcmp(name, "geographic")) {
+        gms_scan_warn(s, "frame \"%s\" is predefined; this declaration changes nothing", name);
+        free(name);
+        return 0;
+    }
+    int id = gms_frame_add(sc->sim, name);
+    if (id < 0) {
+        int f = gms_frame_find(sc->sim, name);
+        gms_scan_error_at(s, loc, "%s", gms_sim_error(sc->sim));
+        if (f >= 0 && f < sc->nframe_loc) gms_diag_note_at(sc->d, sc->frame_loc[f], "first declared here");
+        free(name);
+        return -1;
+    }
+    void *tmp_;
+    if (GROW(sc->frame_loc, id, sc->frame_loc_cap)) {
+        free(name);
+        return oom(s);
+    }
+    if (id >= sc->nframe_loc) sc->nframe_loc = id + 1;
+    sc->frame_loc[id] = loc;
+    free(name);
+    return 0;
+}
+
+static int cmd_transform(gms_scenario *sc, gms_scan *s)
+{
+    void *tmp_;
+    if (GROW(sc->x, sc->nx, sc->xcap)) return oom(s);
+    xdecl *x = &sc->x[sc->nx];
+    memset(x, 0, sizeof *x);
+    x->id = -1;
+    x->loc = gms_scan_loc(s);
+    int rc = want_string(s, &x->name, "the transform name");
+    if (rc <= 0) return rc;
+    for (int i = 0; i < sc->nx; i++)
+        if (!strcmp(sc->x[i].name, x->name)) {
+            gms_scan_error_at(s, x->loc, "transform \"%s\" is already declared", x->name);
+            gms_diag_note_at(sc->d, sc->x[i].loc, "first declared here");
+            free(x->name);
+            return -1;
+        }
+    sc->nx++;
+    sc->cur_x = sc->nx - 1;
+    for (;;) {
+        if (gms_scan_keyword(s, "To")) {
+            if (want_name(s, &x->to, "frame") < 0) return -1;
+        } else if (gms_scan_keyword(s, "From")) {
+            if (want_name(s, &x->from, "frame") < 0) return -1;
+        } else {
+            break;
+        }
+        gms_scan_comma(s);
+    }
+    if (!x->to.name || !x->from.name)
+        return gms_scan_error_at(s, x->loc, "Transform needs both To \"frame\" and From \"frame\"");
+    return 0;
+}
+
+static int cmd_construct(gms_scenario *sc, gms_scan *s)
+{
+    if (sc->cur_x < 0) return gms_scan_error(s, "Construct needs a Transform command before it");
+    xdecl *x = &sc->x[sc->cur_x];
+    if (x->kind) return gms_scan_error(s, "transform \"%s\" is already constructed", x->name);
+    x->cloc = gms_scan_loc(s);
+    if (gms_scan_keyword(s, "Using")) {
+        if (want_name(s, &x->p, "transform") < 0) return -1;
+        gms_scan_comma(s);
+        if (want_name(s, &x->q, "transform") < 0) return -1;
+        x->kind = 5;
+        return 0;
+    }
+    char cls[32];
+    int rc = gms_scan_string(s, cls, sizeof cls);
+    if (rc < 0) return -1;
+    if (rc == 0) return gms_scan_error(s, "expected \"constant\", \"static\" or Using after Construct");
+    if (!strcasecmp(cls, "constant")) x->kind = 1;
+    else if (!strcasecmp(cls, "static")) x->kind = 3;
+    else
+        return gms_scan_error_at(s, x->cloc, "unknown construct class \"%s\" (classes: \"constant\", \"static\", Using)",
+                                 cls);
+    int has_m = 0;
+    gms_m3_identity(x->M);
+    for (;;) {
+        gms_scan_comma(s);
+        if (gms_scan_keyword(s, "Matrix")) {
+            if (want_numbers(s, x->M, 9, "Matrix (9 elements, row by row)") < 0) return -1;
+            has_m = 1;
+        } else if (gms_scan_keyword(s, "Vector")) {
+            if (want_numbers(s, x->d, 3, "Vector") < 0) return -1;
+            x->has_d = 1;
+            dimensioned(sc);
+        } else {
+            break;
+        }
+    }
+    if (!has_m) return gms_scan_error_at(s, x->cloc, "Construct \"%s\" needs a Matrix", cls);
+    return 0;
+}
+
+static int cmd_body(gms_scenario *sc, gms_scan *s)
+{
+    void *tmp_;
+    gms_loc loc = gms_scan_loc(s);
+    char *name = NULL;
+    int rc = want_string(s, &name, "the body name");
+    if (rc <= 0) return rc;
+    int id = gms_body_add(sc->sim, name, GMS_ROOT);
+    if (id < 0) {
+        gms_scan_error_at(s, loc, "%s", gms_sim_error(sc->sim));
+        int old = gms_body_find(sc->sim, name);
+        if (old >= 0 && old < sc->nb) gms_diag_note_at(sc->d, sc->b[old].loc, "first defined here");
+        free(name);
+        return -1;
+    }
+    free(name);
+    if (GROW(sc->b, sc->nb, sc->bcap)) return oom(s);
+    bdecl *b = &sc->b[sc->nb];
+    memset(b, 0, sizeof *b);
+    b->id = id;
+    b->loc = loc;
+    b->tmethod = b->wmethod = b->qmethod = -1;
+    sc->nb++;
+    sc->cur_b = sc->nb - 1;
+    if (gms_scan_keyword(s, "Parent")) {
+        if (want_name(s, &b->parent, "parent body") < 0) return -1;
+    }
+    return 0;
+}
+
+static int cmd_state(gms_scenario *sc, gms_scan *s)
+{
+    if (need_body(sc, s, "State")) return -1;
+    bdecl *b = &sc->b[sc->cur_b];
+    if (want_string(s, &b->state, "the state name") <= 0) return -1;
+    gms_scan_comma(s);
+    if (gms_scan_keyword(s, "Frame") && want_name(s, &b->init_frame, "frame") < 0) return -1;
+    return 0;
+}
+
+static int cmd_vec3(gms_scenario *sc, gms_scan *s, const char *cmd, double *dst, int *flag)
+{
+    if (need_body(sc, s, cmd)) return -1;
+    if (want_numbers(s, dst, 3, cmd) < 0) return -1;
+    *flag = 1;
+    return 0;
+}
+
+static int cmd_xstate(gms_scenario *sc, gms_scan *s, const char *cmd, ref *frame, int *method, gms_loc *loc)
+{
+    if (need_body(sc, s, cmd)) return -1;
+    *loc = gms_scan_loc(s);
+    if (want_name(s, frame, "frame") < 0) return -1;
+    gms_scan_comma(s);
+    if (gms_scan_keyword(s, "Integ")) {
+        if (want_method(s, method) < 0) return -1;
+    } else {
+        *method = GMS_INTEG_RECTANGULAR;
+    }
+    return 0;
+}
+
+static int cmd_euler(gms_scenario *sc, gms_scan *s)
+{
+    if (need_body(sc, s, "Euler")) return -1;
+    bdecl *b = &sc->b[sc->cur_b];
+    gms_loc loc = gms_scan_loc(s);
+    char seq[64];
+    int rc = gms_scan_string(s, seq, sizeof seq);
+    if (rc < 0) return -1;
+    if (rc == 0) return gms_scan_error(s, "expected an Euler sequence name such as \"Yaw-Pitch-Roll\" or \"3-2-1\"");
+    if (gms_euler_parse(&b->seq, seq)) {
+        static const char *const names[] = {"Yaw-Pitch-Roll", "Yaw-Roll-Pitch", "Pitch-Yaw-Roll",
+                                            "Pitch-Roll-Yaw", "Roll-Yaw-Pitch", "Roll-Pitch-Yaw"};
+        const char *near = gms_diag_nearest(seq, names, 6);
+        return gms_scan_error_at(s, loc, "unknown Euler sequence \"%s\"%s%s%s", seq, near ? "; did you mean \"" : "",
+                                 near ? near : "", near ? "\"?" : "");
+    }
+    gms_scan_comma(s);
+    if (want_numbers(s, b->euler, 3, "Euler angles") < 0) return -1;
+    b->has_euler = 1;
+    return 0;
+}
+
+static int cmd_mprop(gms_scenario *sc, gms_scan *s)
+{
+    if (need_body(sc, s, "Mprop")) return -1;
+    bdecl *b = &sc->b[sc->cur_b];
+    if (b->mprop) return gms_scan_error(s, "this body already has an Mprop summation element");
+    if (want_string(s, &b->mprop, "the mass-property element name") <= 0) return -1;
+    gms_scan_comma(s);
+    if (!gms_scan_keyword(s, "Frame")) return gms_scan_error(s, "expected Frame \"axes\" after the Mprop name");
+    return want_name(s, &b->mframe, "frame") < 0 ? -1 : 0;
+}
+
+static int cmd_mass(gms_scenario *sc, gms_scan *s)
+{
+    if (need_body(sc, s, "Mass")) return -1;
+    bdecl *b = &sc->b[sc->cur_b];
+    b->mass_loc = gms_scan_loc(s);
+    if (want_numbers(s, &b->mass, 1, "Mass") < 0) return -1;
+    if (!(b->mass >= 0)) return gms_scan_error_at(s, b->mass_loc, "mass must be >= 0 (got %g)", b->mass);
+    b->has_mass = 1;
+    dimensioned(sc);
+    gms_scan_comma(s);
+    if (gms_scan_keyword(s, "CG")) {
+        if (want_numbers(s, b->cg, 3, "CG") < 0) return -1;
+        b->has_cg = 1;
+        gms_scan_comma(s);
+        if (gms_scan_peek(s) == GMS_TOK_STRING && want_name(s, &b->cg_frame, "frame") < 0) return -1;
+    }
+    return 0;
+}
+
+static int cmd_inertia(gms_scenario *sc, gms_scan *s)
+{
+    if (need_body(sc, s, "Inertia")) return -1;
+    bdecl *b = &sc->b[sc->cur_b];
+    b->inertia_loc = gms_scan_loc(s);
+    if (want_numbers(s, b->J, 6, "Inertia (J11, J22, J33, J12, J23, J31)") < 0) return -1;
+    b->has_J = 1;
+    dimensioned(sc);
+    return 0;
+}
+
+static int cmd_sumvect(gms_scenario *sc, gms_scan *s, const char *cmd, char **name, ref *frame)
+{
+    if (need_body(sc, s, cmd)) return -1;
+    if (*name) return gms_scan_error(s, "this body already has a %s summation element", cmd);
+    if (want_string(s, name, "the summation element name") <= 0) return -1;
+    gms_scan_comma(s);
+    if (!gms_scan_keyword(s, "Frame")) return gms_scan_error(s, "expected Frame \"axes\" after the %s name", cmd);
+    return want_name(s, frame, "frame") < 0 ? -1 : 0;
+}
+
+static int cmd_units(gms_scenario *sc, gms_scan *s)
+{
+    gms_loc loc = gms_scan_loc(s);
+    char u[32];
+    int rc = gms_scan_string(s, u, sizeof u);
+    if (rc < 0) return -1;
+    if (rc == 0) return gms_scan_error(s, "expected \"English\" or \"SI\"");
+    int units;
+    if (!strcasecmp(u, "English")) units = GMS_UNITS_ENGLISH;
+    else if (!strcasecmp(u, "SI")) units = GMS_UNITS_SI;
+    else return gms_scan_error_at(s, loc, "unknown unit system \"%s\" (\"English\" or \"SI\")", u);
+    if (sc->dim_seen) return gms_scan_error_at(s, loc, "Units must come before any dimensioned value");
+    if (sc->units_given && gms_sim_units(sc->sim) != units)
+        return gms_scan_error_at(s, loc, "the unit system is already chosen");
+    sc->units_given = 1;
+    sc->units_loc = loc;
+    gms_sim_set_units(sc->sim, units);
+    return 0;
+}
+
+static int cmd_gravity(gms_scenario *sc, gms_scan *s)
+{
+    sc->grav_cmd = 1;
+    for (;;) {
+        gms_scan_comma(s);
+        if (gms_scan_keyword(s, "Off")) sc->grav_on = 0;
+        else if (gms_scan_keyword(s, "On")) sc->grav_on = 1;
+        else if (gms_scan_keyword(s, "Degree")) {
+            double d;
+            gms_loc loc = gms_scan_loc(s);
+            if (want_numbers(s, &d, 1, "Degree") < 0) return -1;
+            if (d != floor(d) || d < 0 || d > GMS_ZONAL_MAX)
+                return gms_scan_error_at(s, loc, "gravity degree must be an integer 0..%d", GMS_ZONAL_MAX);
+            sc->grav_deg = (int)d;
+            sc->grav_has_deg = 1;
+        } else if (gms_scan_keyword(s, "GM")) {
+            if (want_numbers(s, &sc->grav_gm, 1, "GM") < 0) return -1;
+            sc->grav_has_gm = 1;
+            dimensioned(sc);
+        } else if (gms_scan_keyword(s, "Radius")) {
+            if (want_numbers(s, &sc->grav_re, 1, "Radius") < 0) return -1;
+            sc->grav_has_re = 1;
+            dimensioned(sc);
+        } else {
+            break;
+        }
+    }
+    return 0;
+}
+
+/* ------------------------------------------------------------ events */
+static int parse_action(gms_scenario *sc, gms_scan *s, edecl *e)
+{
+    gms_action *a = &e->act;
+    a->tmethod = a->wmethod = a->qmethod = -1;
+    a->body = a->body2 = a->model = -1;
+    if (gms_scan_keyword(s, "Switch")) {
+        a->type = GMS_ACT_METHOD;
+        if (want_name(s, &e->body, "body") < 0) return -1;
+        int any = 0;
+        for (;;) {
+            gms_scan_comma(s);
+            int *dst = NULL;
+            if (gms_scan_keyword(s, "Tstate")) dst = &a->tmethod;
+            else if (gms_scan_keyword(s, "Rstate")) dst = &a->wmethod;
+            else if (gms_scan_keyword(s, "Quat")) dst = &a->qmethod;
+            else break;
+            if (want_method(s, dst) < 0) return -1;
+            any = 1;
+        }
+        if (!any) return gms_scan_error(s, "Switch needs Tstate, Rstate or Quat with a method");
+    } else if (gms_scan_keyword(s, "Attach")) {
+        a->type = GMS_ACT_ATTACH;
+        if (want_name(s, &e->body, "body") < 0) return -1;
+        if (!gms_scan_keyword(s, "To")) return gms_scan_error(s, "expected To \"body\"");
+        if (want_name(s, &e->body2, "body") < 0) return -1;
+    } else if (gms_scan_keyword(s, "Detach")) {
+        a->type = GMS_ACT_DETACH;
+        if (want_name(s, &e->body, "body") < 0) return -1;
+    } else if (gms_scan_keyword(s, "Set")) {
+        a->type = GMS_ACT_SET;
+        if (want_name(s, &e->model, "model instance") < 0) return -1;
+        int rc = gms_scan_ident(s, a->key, sizeof a->key);
+        if (rc < 0) return -1;
+        if (rc == 0 && gms_scan_string(s, a->key, sizeof a->key) <= 0)
+            return gms_scan_error(s, "expected the parameter name");
+        if (want_numbers(s, &a->value, 1, "the parameter value") < 0) return -1;
+    } else if (gms_scan_keyword(s, "Print")) {
+        a->type = GMS_ACT_PRINT;
+        int rc = gms_scan_string(s, a->text, sizeof a->text);
+        if (rc <= 0) return rc < 0 ? -1 : gms_scan_error(s, "expected the message (a quoted string)");
+    } else if (gms_scan_keyword(s, "Stop")) {
+        a->type = GMS_ACT_STOP;
+        if (gms_scan_string(s, a->text, sizeof a->text) < 0) return -1;
+    } else {
+        return gms_scan_error(s, "expected a run-time command: Switch, Attach, Detach, Set, Print or Stop");
+    }
+    (void)sc;
+    return 0;
+}
+
+static int cmd_event(gms_scenario *sc, gms_scan *s, int kind, int after)
+{
+    void *tmp_;
+    if (GROW(sc->e, sc->ne, sc->ecap)) return oom(s);
+    edecl *e = &sc->e[sc->ne];
+    memset(e, 0, sizeof *e);
+    e->loc = gms_scan_loc(s);
+    e->kind = kind;
+    e->after = after;
+    e->sc = sc;
+    sc->ne++;
+    if (kind == GMS_EVENT_AT) {
+        if (want_numbers(s, &e->time, 1, after ? "After (seconds after TimeIC)" : "At (time)") < 0) return -1;
+    } else {
+        e->cell0 = sc->ncell;
+        int rc = gms_scan_expr(s, resolve_qty, sc, &e->cond);
+        if (rc < 0) return -1;
+        if (rc == 0) return gms_scan_error(s, "expected a condition after When");
+        e->ncell = sc->ncell - e->cell0;
+        gms_scan_comma(s);
+    }
+    gms_scan_keyword(s, "Do");
+    return parse_action(sc, s, e);
+}
+
+/* ------------------------------------------------------------ dispatch */
+static const char *const exec_kw[] = {"Frame", "Transform", "Construct", "Body", "State", "Pos", "Vel",
+                                      "Tstate", "Rstate", "AngVel", "Euler", "Quat", "Mprop", "Mass",
+                                      "Inertia", "Fvect", "Mvect", "Units", "Gravity", "At", "After", "When"};
+#define NEXEC ((int)(sizeof exec_kw / sizeof exec_kw[0]))
+
+static int cmd_model(gms_scenario *sc, gms_scan *s, const gms_model_class *cls)
+{
+    void *tmp_;
+    int id = -1;
+    if (gms_scan_peek(s) == GMS_TOK_STRING) {
+        gms_loc loc = gms_scan_loc(s);
+        char *name = NULL;
+        if (want_string(s, &name, "the instance name") <= 0) return -1;
+        id = gms_model_create(sc->sim, cls, name);
+        if (id < 0) {
+            gms_scan_error_at(s, loc, "%s", gms_sim_error(sc->sim));
+            free(name);
+            return -1;
+        }
+        free(name);
+        if (GROW(sc->m, sc->nm, sc->mcap)) return oom(s);
+        sc->m[sc->nm].loc = loc;
+        sc->m[sc->nm].id = id;
+        sc->nm++;
+        gms_model *m = gms_model_get(sc->sim, id);
+        if (cls->init && cls->init(m, s, 1)) return -1;
+    } else {
+        for (int i = sc->nm - 1; i >= 0; i--)
+            if (gms_model_class_of(gms_model_get(sc->sim, sc->m[i].id)) == cls) {
+                id = sc->m[i].id;
+                break;
+            }
+        if (id < 0)
+            return gms_scan_error(s, "%s without an instance name continues the latest %s instance, and there is "
+                                  "none yet", cls->keyword, cls->keyword);
+        gms_model *m = gms_model_get(sc->sim, id);
+        if (cls->init && cls->init(m, s, 0)) return -1;
+    }
+    dimensioned(sc);
+    return 0;
+}
+
+static int dispatch(gms_scenario *sc, gms_scan *s)
+{
+    gms_loc loc = gms_scan_loc(s);
+    char kw[64];
+    int rc = gms_scan_ident(s, kw, sizeof kw);
+    if (rc < 0) return -1;
+    if (rc == 0) return gms_scan_error(s, "expected a command keyword");
+    int k = -1;
+    for (int i = 0; i < NEXEC; i++)
+        if (!strcasecmp(kw, exec_kw[i])) k = i;
+    bdecl *b = sc->cur_b >= 0 ? &sc->b[sc->cur_b] : NULL;
+    switch (k) {
+    case 0: rc = cmd_frame(sc, s); break;
+    case 1: rc = cmd_transform(sc, s); break;
+    case 2: rc = cmd_construct(sc, s); break;
+    case 3: rc = cmd_body(sc, s); break;
+    case 4: rc = cmd_state(sc, s); break;
+    case 5:
+        rc = cmd_vec3(sc, s, "Pos", b ? b->pos : NULL, b ? &b->has_pos : NULL);
+        if (!rc) b->pos_loc = loc;
+        dimensioned(sc);
+        break;
+    case 6: rc = cmd_vec3(sc, s, "Vel", b ? b->vel : NULL, b ? &b->has_vel : NULL); dimensioned(sc); break;
+    case 7: rc = b ? cmd_xstate(sc, s, "Tstate", &b->tframe, &b->tmethod, &b->tloc) : need_body(sc, s, "Tstate"); break;
+    case 8: rc = b ? cmd_xstate(sc, s, "Rstate", &b->rframe, &b->wmethod, &b->rloc) : need_body(sc, s, "Rstate"); break;
+    case 9: rc = cmd_vec3(sc, s, "AngVel", b ? b->w : NULL, b ? &b->has_w : NULL); break;
+    case 10: rc = cmd_euler(sc, s); break;
+    case 11: rc = b ? cmd_xstate(sc, s, "Quat", &b->qframe, &b->qmethod, &b->qloc) : need_body(sc, s, "Quat"); break;
+    case 12: rc = cmd_mprop(sc, s); break;
+    case 13: rc = cmd_mass(sc, s); break;
+    case 14: rc = cmd_inertia(sc, s); break;
+    case 15: rc = b ? cmd_sumvect(sc, s, "Fvect", &b->fname, &b->fframe) : need_body(sc, s, "Fvect"); break;
+    case 16: rc = b ? cmd_sumvect(sc, s, "Mvect", &b->mname, &b->mvframe) : need_body(sc, s, "Mvect"); break;
+    case 17: rc = cmd_units(sc, s); break;
+    case 18: rc = cmd_gravity(sc, s); break;
+    case 19: rc = cmd_event(sc, s, GMS_EVENT_AT, 0); break;
+    case 20: rc = cmd_event(sc, s, GMS_EVENT_AT, 1); break;
+    case 21: rc = cmd_event(sc, s, GMS_EVENT_WHEN, 0); break;
+    default: {
+        /* level 3: the model table */
+        const gms_model_class *cls = gms_model_table_find(kw);
+        if (cls) {
+            rc = cmd_model(sc, s, cls);
+            break;
+        }
+        const char *cands[NEXEC + 64];
+        int n = 0;
+        for (int i = 0; i < NEXEC; i++) cands[n++] = exec_kw[i];
+        for (int i = 0; gms_model_table_get(i) && n < NEXEC + 64; i++) cands[n++] = gms_model_table_get(i)->keyword;
+        const char *near = gms_diag_nearest(kw, cands, n);
+        static const char *const later[] = {"OrbRCS", "Radar", "OrbDAP", "OrbGuid"};
+        for (int i = 0; i < 4; i++)
+            if (!strcasecmp(kw, later[i]))
+                return gms_scan_error_at(s, loc, "unknown command \"%s\": no model with this keyword is in the model "
+                                         "table of this build", kw);
+        return gms_scan_error_at(s, loc, "unknown command \"%s\"%s%s%s", kw, near ? "; did you mean \"" : "",
+                                 near ? near : "", near ? "\"?" : "");
+    }
+    }
+    if (rc < 0) return -1;
+    return gms_scan_expect_end(s) < 0 ? -1 : 0;
+}
+
+/* ------------------------------------------------------------ link */
+static int frame_of(gms_scenario *sc, const ref *r)
+{
+    if (!r->name) return -1;
+    int f = gms_frame_find(sc->sim, r->name);
+    if (f >= 0) return f;
+    int n = gms_frame_count(sc->sim);
+    const char **c = malloc((size_t)(n > 0 ? (unsigned)n : 1u) * sizeof *c);
+    const char *near = NULL;
+    if (c) {
+        for (int i = 0; i < n; i++) c[i] = gms_frame_name(sc->sim, i);
+        near = gms_diag_nearest(r->name, c, n);
+    }
+    gms_diag_error_at(sc->d, r->loc, "unknown frame \"%s\"%s%s%s", r->name, near ? "; did you mean \"" : "",
+                      near ? near : "", near ? "\"?" : "");
+    free(c);
+    return -2;
+}
+
+static int body_of(gms_scenario *sc, const ref *r)
+{
+    int b = gms_body_find(sc->sim, r->name);
+    if (b >= 0) return b;
+    int n = gms_body_count(sc->sim);
+    const char **c = malloc((size_t)(n > 0 ? (unsigned)n : 1u) * sizeof *c);
+    const char *near = NULL;
+    if (c) {
+        for (int i = 0; i < n; i++) c[i] = gms_body_name(sc->sim, i);
+        near = gms_diag_nearest(r->name, c, n);
+    }
+    gms_diag_error_at(sc->d, r->loc, "unknown body \"%s\"%s%s%s", r->name, near ? "; did you mean \"" : "",
+                      near ? near : "", near ? "\"?" : "");
+    free(c);
+    return -2;
+}
+
+static int model_of(gms_scenario *sc, const ref *r)
+{
+    int m = gms_model_find(sc->sim, r->name);
+    if (m >= 0) return m;
+    gms_diag_error_at(sc->d, r->loc, "unknown model instance \"%s\"", r->name);
+    return -2;
+}
+
+static int xform_of(gms_scenario *sc, const ref *r)
+{
+    for (int i = 0; i < sc->nx; i++)
+        if (!strcmp(sc->x[i].name, r->name)) return sc->x[i].id;
+    const char **c = malloc((size_t)(sc->nx > 0 ? (unsigned)sc->nx : 1u) * sizeof *c);
+    const char *near = NULL;
+    if (c) {
+        for (int i = 0; i < sc->nx; i++) c[i] = sc->x[i].name;
+        near = gms_diag_nearest(r->name, c, sc->nx);
+    }
+    gms_diag_error_at(sc->d, r->loc, "unknown transform \"%s\"%s%s%s", r->name, near ? "; did you mean \"" : "",
+                      near ? near : "", near ? "\"?" : "");
+    free(c);
+    return -2;
+}
+
+static int sim_err(gms_scenario *sc, gms_loc loc)
+{
+    gms_loc l2;
+    if (gms_sim_error_loc(sc->sim, &l2)) loc = l2;
+    gms_diag_error_at(sc->d, loc, "%s", gms_sim_error(sc->sim));
+    return -1;
+}
+
+static int cond_cb(void *ctx)
+{
+    edecl *e = ctx;
+    gms_scenario *sc = e->sc;
+    for (int i = 0; i < e->ncell; i++) {
+        qcell *c = sc->cell[e->cell0 + i];
+        c->val = *c->src;
+    }
+    double v;
+    gms_loc loc;
+    const char *msg;
+    if (gms_expr_eval_checked(e->cond, &v, &loc, &msg)) return -1;
+    return v != 0;
+}
+
+/* run parameters from symbols; time values off the step grid are rounded
+ * to the nearest step, and `check` says so */
+static void read_params(gms_scenario *sc)
+{
+    gms_params *p = &sc->par;
+    double v;
+    p->t0 = 0;
+    p->h = 0.1;
+    if (gms_pp_param(sc->pp, "TimeIC", &v) == 1) p->t0 = v;
+    if (gms_pp_param(sc->pp, "deltaT", &v) == 1) {
+        if (!(v > 0) || !isfinite(v)) {
+            gms_pp_sym sym;
+            int it = 0;
+            gms_loc loc = {0, 0, 0, 0};
+            while (gms_pp_symbol_iter(sc->pp, &it, &sym))
+                if (!strcmp(sym.name, "deltaT")) loc = sym.loc;
+            gms_diag_error_at(sc->d, loc, "deltaT must be a positive step (got %g)", v);
+        } else {
+            p->h = v;
+        }
+    }
+    double dur = 7200;
+    if (gms_pp_param(sc->pp, "Duration", &v) == 1) dur = v;
+    p->tstop = p->t0 + dur;
+    if (gms_pp_param(sc->pp, "TimeStop", &v) == 1) p->tstop = v;
+    if (sc->has_duration_override) p->tstop = p->t0 + sc->duration_override;
+    p->log_dt = 1;
+    if (gms_pp_param(sc->pp, "LogDT", &v) == 1) p->log_dt = v;
+    if (sc->has_logdt_override) p->log_dt = sc->logdt_override;
+    p->print_dt = 10;
+    if (gms_pp_param(sc->pp, "PrintDT", &v) == 1) p->print_dt = v;
+    if (gms_pp_param_string(sc->pp, "Title", p->title, sizeof p->title) != 1) {
+        const char *base = strrchr(sc->path, '/');
+        snprintf(p->title, sizeof p->title, "%s", base ? base + 1 : sc->path);
+    }
+}
+
+static int param_cb(void *ctx, const char *name, double *v)
+{
+    gms_scenario *sc = ctx;
+    return gms_pp_param(sc->pp, name, v);
+}
+
+static int link_all(gms_scenario *sc)
+{
+    gms_sim *sim = sc->sim;
+    int bad = 0;
+    read_params(sc);
+    if (gms_diags_errors(sc->d)) return -1;
+    gms_sim_set_time(sim, sc->par.t0, sc->par.h);
+    gms_sim_set_params(sim, param_cb, sc);
+    /* gravity: the Gravity command and the symbols */
+    {
+        int on, deg;
+        double mu, re, v;
+        gms_gravity_get(sim, &on, &deg, &mu, &re);
+        if (gms_pp_param(sc->pp, "GravityDegree", &v) == 1) deg = (int)v;
+        if (gms_pp_param(sc->pp, "GravityGM", &v) == 1) mu = v;
+        if (gms_pp_param(sc->pp, "GravityRadius", &v) == 1) re = v;
+        if (sc->grav_has_deg) deg = sc->grav_deg;
+        if (sc->grav_has_gm) mu = sc->grav_gm;
+        if (sc->grav_has_re) re = sc->grav_re;
+        if (gms_gravity_set(sim, sc->grav_on, deg, mu, re)) {
+            gms_loc none = {0, 0, 0, 0};
+            gms_diag_error_at(sc->d, none, "%s", gms_sim_error(sim));
+            return -1;
+        }
+    }
+    /* transforms */
+    for (int i = 0; i < sc->nx; i++) {
+        xdecl *x = &sc->x[i];
+        int to = frame_of(sc, &x->to), from = frame_of(sc, &x->from);
+        if (to < 0 || from < 0) {
+            bad = 1;
+            continue;
+        }
+        x->id = gms_xform_declare(sim, x->name, to, from);
+        if (x->id < 0) bad = sim_err(sc, x->loc);
+    }
+    for (int i = 0; i < sc->nx; i++) {
+        xdecl *x = &sc->x[i];
+        if (x->id < 0) continue;
+        int rc = 0;
+        if (x->kind == 1) rc = gms_xform_set_constant(sim, x->id, x->M, x->has_d ? x->d : NULL);
+        else if (x->kind == 3) rc = gms_xform_set_cg(sim, x->id, x->M, x->has_d ? x->d : NULL);
+        else if (x->kind == 5) {
+            int p = xform_of(sc, &x->p), q = xform_of(sc, &x->q);
+            if (p < 0 || q < 0) {
+                bad = 1;
+                continue;
+            }
+            rc = gms_xform_set_using(sim, x->id, p, q);
+        }
+        if (rc) bad = sim_err(sc, x->cloc);
+    }
+    /* bodies */
+    for (int i = 0; i < sc->nb; i++) {
+        bdecl *b = &sc->b[i];
+        int id = b->id;
+        if (b->parent.name) {
+            int p = body_of(sc, &b->parent);
+            if (p < 0) bad = 1;
+            else if (gms_body_relink(sim, id, p)) bad = sim_err(sc, b->parent.loc);
+        }
+        if (b->tframe.name) {
+            int f = frame_of(sc, &b->tframe);
+            if (f < 0) bad = 1;
+            else if (gms_body_set_tstate(sim, id, f, b->tmethod)) bad = sim_err(sc, b->tloc);
+        }
+        if (b->rframe.name) {
+            int f = frame_of(sc, &b->rframe);
+            if (f < 0) bad = 1;
+            else if (gms_body_set_rstate(sim, id, f, b->wmethod)) bad = sim_err(sc, b->rloc);
+        }
+        if (b->qframe.name) {
+            int f = frame_of(sc, &b->qframe);
+            if (f < 0) bad = 1;
+            else if (!b->rframe.name) {
+                gms_diag_error_at(sc->d, b->qloc, "Quat needs an Rstate for this body");
+                bad = 1;
+            } else if (gms_body_set_quat(sim, id, f, b->qmethod)) bad = sim_err(sc, b->qloc);
+        }
+        if (b->init_frame.name) {
+            int f = frame_of(sc, &b->init_frame);
+            if (f < 0) bad = 1;
+            else gms_body_set_init_frame(sim, id, f);
+        }
+        if (b->has_pos) gms_body_set_pos(sim, id, b->pos);
+        if (b->has_vel) gms_body_set_vel(sim, id, b->vel);
+        if (b->has_w) gms_body_set_angvel(sim, id, b->w);
+        if (b->has_euler) gms_body_set_euler(sim, id, &b->seq, b->euler);
+        if ((b->has_pos || b->has_vel) && !b->tframe.name)
+            gms_diag_warn_at(sc->d, b->pos_loc, "body \"%s\" has Pos/Vel but no Tstate: translation is bypassed",
+                             gms_body_name(sim, id));
+        if ((b->has_mass || b->has_J) && !b->mprop) {
+            gms_diag_error_at(sc->d, b->has_mass ? b->mass_loc : b->inertia_loc,
+                              "Mass and Inertia need an Mprop summation element before them");
+            bad = 1;
+        }
+        if (b->mprop) {
+            int f = frame_of(sc, &b->mframe);
+            if (f < 0) {
+                bad = 1;
+                continue;
+            }
+            if (gms_body_set_mprop(sim, id, b->mprop, f) < 0) {
+                bad = sim_err(sc, b->mframe.loc);
+                continue;
+            }
+            if (b->has_mass || b->has_J) {
+                int cgf = f;
+                if (b->cg_frame.name && (cgf = frame_of(sc, &b->cg_frame)) < 0) {
+                    bad = 1;
+                    continue;
+                }
+                int c = gms_comp_alloc(sim, GMS_COMP_MASS, b->mprop, f);
+                double J0[6] = {0};
+                if (c < 0 || gms_comp_set_mass(sim, c, b->mass, b->has_cg ? b->cg : NULL, cgf, b->has_J ? b->J : J0) ||
+                    gms_comp_link(sim, gms_body_mprop(sim, id), c)) {
+                    bad = sim_err(sc, b->has_J ? b->inertia_loc : b->mass_loc);
+                    continue;
+                }
+                if (b->mass > 0 && !b->has_J && b->rframe.name) {
+                    gms_diag_error_at(sc->d, b->mass_loc, "body \"%s\" has mass and a rotational state but no Inertia",
+                                      gms_body_name(sim, id));
+                    bad = 1;
+                }
+            }
+        }
+        if (b->fname) {
+            int f = frame_of(sc, &b->fframe);
+            if (f < 0 || gms_body_set_fvect(sim, id, b->fname, f) < 0) bad = f < 0 ? 1 : sim_err(sc, b->fframe.loc);
+        }
+        if (b->mname) {
+            int f = frame_of(sc, &b->mvframe);
+            if (f < 0 || gms_body_set_mvect(sim, id, b->mname, f) < 0) bad = f < 0 ? 1 : sim_err(sc, b->mvframe.loc);
+        }
+    }
+    /* event cells and events */
+    for (int i = 0; i < sc->ncell; i++) {
+        qcell *c = sc->cell[i];
+        c->src = gms_sim_quantity(sim, c->obj.name, c->field);
+        if (!c->src) bad = sim_err(sc, c->obj.loc);
+    }
+    if (bad || gms_diags_errors(sc->d)) return -1;
+    for (int i = 0; i < sc->ne; i++) {
+        edecl *e = &sc->e[i];
+        gms_event ev;
+        memset(&ev, 0, sizeof ev);
+        ev.kind = e->kind;
+        ev.once = 1;
+        ev.time = e->after ? sc->par.t0 + e->time : e->time;
+        ev.action = e->act;
+        if (e->body.name && (ev.action.body = body_of(sc, &e->body)) < 0) bad = 1;
+        if (e->body2.name && (ev.action.body2 = body_of(sc, &e->body2)) < 0) bad = 1;
+        if (e->model.name && (ev.action.model = model_of(sc, &e->model)) < 0) bad = 1;
+        if (e->kind == GMS_EVENT_WHEN) {
+            ev.cond = cond_cb;
+            ev.cond_ctx = e;
+        }
+        snprintf(ev.label, sizeof ev.label, "%s:%d", gms_diags_file_name(sc->d, e->loc.file), e->loc.line);
+        if (!bad && gms_event_add(sim, &ev) < 0) bad = sim_err(sc, e->loc);
+    }
+    if (bad) return -1;
+    if (gms_sim_link(sim)) {
+        /* locate the error at the declaration of the first object it names */
+        const char *msg = gms_sim_error(sim);
+        gms_loc loc = {0, 0, 0, 0};
+        const char *q = strchr(msg, '"');
+        if (q) {
+            char name[GMS_NAME_MAX];
+            const char *e = strchr(q + 1, '"');
+            size_t n = e ? (size_t)(e - q - 1) : 0;
+            if (n < sizeof name) {
+                memcpy(name, q + 1, n);
+                name[n] = 0;
+                for (int i = 0; i < sc->nx && !loc.file; i++)
+                    if (!strcmp(sc->x[i].name, name)) loc = sc->x[i].kind ? sc->x[i].cloc : sc->x[i].loc;
+                int b = gms_body_find(sim, name);
+                if (!loc.file && b >= 0 && b < sc->nb) loc = sc->b[b].loc;
+                int m = gms_model_find(sim, name);
+                for (int i = 0; i < sc->nm && !loc.file; i++)
+                    if (sc->m[i].id == m) loc = sc->m[i].loc;
+                int f = gms_frame_find(sim, name);
+                if (!loc.file && f >= 0 && f < sc->nframe_loc) loc = sc->frame_loc[f];
+            }
+        }
+        return sim_err(sc, loc);
+    }
+    return 0;
+}
+
+static int load(gms_scenario *sc)
+{
+    sc->pp = gms_pp_new(sc->d);
+    if (!sc->pp) return -1;
+    for (int i = 0; i < sc->ndefs; i++) gms_pp_define_arg(sc->pp, sc->defs[i]);
+    return 0;
+}
+
+static int read_all(gms_scenario *sc)
+{
+    gms_scan *s;
+    int r;
+    while ((r = gms_pp_next(sc->pp, &s)) > 0) {
+        if (gms_scan_at_end(s)) continue;
+        dispatch(sc, s);
+        if (gms_diags_stopped(sc->d)) return -1;
+    }
+    if (r < 0 || gms_diags_errors(sc->d)) return -1;
+    return 0;
+}
+
+static int finish(gms_scenario *sc)
+{
+    if (read_all(sc)) return -1;
+    if (link_all(sc)) return -1;
+    sc->linked = 1;
+    return 0;
+}
+
+int gms_scenario_load(gms_scenario *sc, const char *path)
+{
+    sc->path = path;
+    if (load(sc)) return -1;
+    if (gms_pp_open_file(sc->pp, path)) return -1;
+    return finish(sc);
+}
+
+int gms_scenario_load_string(gms_scenario *sc, const char *name, const char *text, size_t len)
+{
+    sc->path = name;
+    if (load(sc)) return -1;
+    if (gms_pp_open_string(sc->pp, name, text, len)) return -1;
+    return finish(sc);
+}

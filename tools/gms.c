@@ -1,0 +1,251 @@
+/* gms — the command-line program (spec/cli.md).
+ *
+ *   gms run [FILE] [options]     load, link, run, write outputs
+ *   gms check FILE [options]     load and link only; print the configuration
+ *   gms plot DIR                 draw PNGs of a run's outputs with gnuplot
+ *
+ * Without FILE, `gms run` runs the built-in section-8 rendezvous. */
+#include "gms/gms.h"
+#include "gms/init.h"
+#include "gms/run.h"
+#include <errno.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+/* the one piece of global state the program has: the signal flag */
+static volatile sig_atomic_t g_signal;
+
+static void on_signal(int sig) { g_signal = sig; }
+
+extern const char gms_builtin_rendezvous[];
+extern const unsigned long gms_builtin_rendezvous_len;
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: gms run [FILE] [options]    load, link and run a scenario (default: the built-in\n"
+            "                                   section-8 rendezvous)\n"
+            "       gms check FILE [options]    load and link only; print the configuration\n"
+            "       gms plot DIR                draw PNG plots of a run's outputs (needs gnuplot)\n"
+            "       gms --help | --version\n"
+            "options:\n"
+            "  -D NAME[=VALUE]   define a symbol before the file is read; it takes precedence\n"
+            "                    over the file's #define (repeatable)\n"
+            "  --duration SEC    run length after TimeIC\n"
+            "  --out DIR         output directory (default ./<file's base name>.out/)\n"
+            "  --log-dt SEC      states.csv interval (0 = every step)\n"
+            "  --quiet           no progress, summary only\n"
+            "exit status: 0 success, 1 input error, 2 run-time fault, 130/143 interrupted\n");
+}
+
+typedef struct summary {
+    char lines[64][256];
+    int n, dropped;
+    int quiet;
+} summary;
+
+static void on_log(void *ctx, double t, const char *msg)
+{
+    summary *s = ctx;
+    if (s->n < 64) snprintf(s->lines[s->n++], sizeof s->lines[0], "%12.3f  %s", t, msg);
+    else s->dropped++;
+}
+
+static void on_progress(void *ctx, double t, double frac, double speed)
+{
+    (void)ctx;
+    fprintf(stderr, "\r  t = %.1f s  %5.1f%%  %.3g x real time   ", t, 100 * frac, speed);
+    fflush(stderr);
+}
+
+static int parse_num(const char *opt, const char *s, double *v)
+{
+    char *e;
+    errno = 0;
+    *v = strtod(s, &e);
+    if (!*s || *e || errno || *v != *v) {
+        fprintf(stderr, "gms: error: %s needs a number (got \"%s\")\n", opt, s);
+        return -1;
+    }
+    return 0;
+}
+
+int gms_plot_main(const char *dir);
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        usage(stderr);
+        return 1;
+    }
+    const char *cmd = argv[1];
+    if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help")) {
+        usage(stdout);
+        return 0;
+    }
+    if (!strcmp(cmd, "--version")) {
+        printf("gms %s\n", GMS_VERSION);
+        return 0;
+    }
+    if (!strcmp(cmd, "plot")) {
+        if (argc != 3) {
+            fprintf(stderr, "gms: error: usage: gms plot DIR\n");
+            return 1;
+        }
+        return gms_plot_main(argv[2]);
+    }
+    int is_run = !strcmp(cmd, "run"), is_check = !strcmp(cmd, "check");
+    if (!is_run && !is_check) {
+        fprintf(stderr, "gms: error: unknown command \"%s\" (run, check, plot, --help)\n", cmd);
+        return 1;
+    }
+    gms_scenario *sc = gms_scenario_new();
+    if (!sc) {
+        fprintf(stderr, "gms: error: out of memory\n");
+        return 1;
+    }
+    const char *file = NULL, *out = NULL;
+    double duration = 0, logdt = 0;
+    int has_dur = 0, has_log = 0, quiet = 0;
+    for (int i = 2; i < argc; i++) {
+        const char *a = argv[i];
+        if (!strcmp(a, "-D") || !strncmp(a, "-D", 2)) {
+            const char *v = a[2] ? a + 2 : (i + 1 < argc ? argv[++i] : NULL);
+            if (!v || !*v) {
+                fprintf(stderr, "gms: error: -D needs NAME[=VALUE]\n");
+                gms_scenario_free(sc);
+                return 1;
+            }
+            gms_scenario_define(sc, v);
+        } else if (!strcmp(a, "--duration") || !strcmp(a, "--log-dt") || !strcmp(a, "--out")) {
+            if (i + 1 >= argc) {
+                fprintf(stderr, "gms: error: %s needs a value\n", a);
+                gms_scenario_free(sc);
+                return 1;
+            }
+            const char *v = argv[++i];
+            if (!strcmp(a, "--out")) out = v;
+            else if (!strcmp(a, "--duration")) {
+                if (parse_num(a, v, &duration) || duration < 0) {
+                    if (duration < 0) fprintf(stderr, "gms: error: --duration must be >= 0\n");
+                    gms_scenario_free(sc);
+                    return 1;
+                }
+                has_dur = 1;
+            } else {
+                if (parse_num(a, v, &logdt) || logdt < 0) {
+                    if (logdt < 0) fprintf(stderr, "gms: error: --log-dt must be >= 0\n");
+                    gms_scenario_free(sc);
+                    return 1;
+                }
+                has_log = 1;
+            }
+        } else if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) {
+            quiet = 1;
+        } else if (a[0] == '-' && a[1]) {
+            fprintf(stderr, "gms: error: unknown option \"%s\"\n", a);
+            usage(stderr);
+            gms_scenario_free(sc);
+            return 1;
+        } else if (!file) {
+            file = a;
+        } else {
+            fprintf(stderr, "gms: error: more than one scenario file given\n");
+            gms_scenario_free(sc);
+            return 1;
+        }
+    }
+    if (!file && is_check) {
+        fprintf(stderr, "gms: error: gms check needs a FILE\n");
+        gms_scenario_free(sc);
+        return 1;
+    }
+    if (has_dur) gms_scenario_set_duration(sc, duration);
+    if (has_log) gms_scenario_set_log_dt(sc, logdt);
+    int rc = file ? gms_scenario_load(sc, file)
+                  : gms_scenario_load_string(sc, "rendezvous.sim", gms_builtin_rendezvous, gms_builtin_rendezvous_len);
+    gms_diags *d = gms_scenario_diags(sc);
+    gms_diags_render(d, stderr);
+    if (rc) {
+        fprintf(stderr, "gms: %d error%s; nothing was run\n", gms_diags_errors(d), gms_diags_errors(d) == 1 ? "" : "s");
+        gms_scenario_free(sc);
+        return 1;
+    }
+    if (is_check) {
+        gms_scenario_describe(sc, stdout);
+        printf("\n%d warning%s\n", gms_diags_warnings(d), gms_diags_warnings(d) == 1 ? "" : "s");
+        gms_scenario_free(sc);
+        return 0;
+    }
+    /* output directory: ./<file's base name>.out/ */
+    char outbuf[4096];
+    if (!out) {
+        const char *base = file ? strrchr(file, '/') : NULL;
+        base = base ? base + 1 : (file ? file : "rendezvous.sim");
+        size_t n = strlen(base);
+        const char *dot = strrchr(base, '.');
+        if (dot && dot != base) n = (size_t)(dot - base);
+        snprintf(outbuf, sizeof outbuf, "./%.*s.out", (int)n, base);
+        out = outbuf;
+    }
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+
+    const gms_params *p = gms_scenario_params(sc);
+    summary sum;
+    memset(&sum, 0, sizeof sum);
+    gms_run_opts o;
+    memset(&o, 0, sizeof o);
+    o.outdir = out;
+    o.title = p->title;
+    o.tstop = p->tstop;
+    o.log_dt = p->log_dt;
+    o.print_dt = p->print_dt;
+    o.interrupt = &g_signal;
+    o.log = on_log;
+    o.log_ctx = &sum;
+    int tty = isatty(2) && !quiet;
+    if (tty) o.progress = on_progress;
+    gms_run_result res;
+    gms_sim *sim = gms_scenario_sim(sc);
+    int st = gms_run(sim, &o, &res);
+    if (tty) fprintf(stderr, "\r%60s\r", "");
+
+    printf("%s\n", p->title);
+    printf("  simulated %.3f s in %lld steps of %g s (t = %.3f .. %.3f)\n", res.t_end - p->t0, (long long)res.steps,
+           p->h, p->t0, res.t_end);
+    if (res.wall > 0)
+        printf("  wall time %.3f s: %.4g x real time, %.3g us per step\n", res.wall, (res.t_end - p->t0) / res.wall,
+               1e6 * res.wall / (double)(res.steps ? res.steps : 1));
+    if (sum.n) {
+        printf("  events:\n");
+        for (int i = 0; i < sum.n; i++) printf("  %s\n", sum.lines[i]);
+        if (sum.dropped) printf("  ... %d more in %s/events.log\n", sum.dropped, out);
+    }
+    printf("  outputs in %s/ (states.csv, print.txt, events.log)\n", out);
+    int code = 0;
+    if (res.signal) {
+        fprintf(stderr, "gms: interrupted by signal %d at t = %.6f; outputs are complete to that cycle\n", res.signal,
+                res.t_end);
+        code = res.signal == SIGINT ? 130 : 143;
+    } else if (st) {
+        fprintf(stderr, "gms: run-time fault: %s\n", res.msg);
+        fprintf(stderr, "gms: outputs in %s/ are complete up to t = %.6f\n", out, res.t_end);
+        code = 2;
+    }
+    gms_scenario_free(sc);
+    return code;
+}
+
+int gms_plot_main(const char *dir)
+{
+    fprintf(stderr, "gms plot %s: plotting is not part of this build yet\n", dir);
+    return 1;
+}
