@@ -177,6 +177,8 @@ int  gms_body_state(const gms_sim *sim, int body, gms_state *st);
 /* total mass properties as last summed (mass, CG in its structural frame,
  * inertia about the CG in the summation axes) */
 int  gms_body_mass(const gms_sim *sim, int body, double *m, double cg[3], double J[9]);
+/* the frame the body's CG is referenced to (its structural frame), -1 */
+int  gms_body_cg_frame(const gms_sim *sim, int body);
 /* the totals used by the last derivative, in the summation frames */
 int  gms_body_force(const gms_sim *sim, int body, double f[3], double mom[3]);
 

@@ -107,10 +107,12 @@ static int deriv_composite(gms_sim *sim, int ci, double t, const double *yT, con
             if (!g) return GMS_ERUN;
             gms_gravity_T_(sim, g, yT, a);
         }
-        if (c->mass > 0) gms_v3_axpy(a, a, 1.0 / c->mass, F);
+        double ae[3] = {0, 0, 0};
+        if (c->mass > 0) gms_v3_scale(ae, F, 1.0 / c->mass);
         gms_v3_copy(kT, yT + 3);
-        gms_v3_copy(kT + 3, a);
-        if (!gms_finite_n_(kT, 6)) return gms_err_(sim, GMS_ERUN, "t=%.17g: docked stack of \"%s\": non-finite acceleration",
+        gms_v3_add(kT + 3, a, ae);
+        gms_v3_copy(kT + 6, ae);
+        if (!gms_finite_n_(kT, 9)) return gms_err_(sim, GMS_ERUN, "t=%.17g: docked stack of \"%s\": non-finite acceleration",
                                                    t, gms_body_name(sim, c->member[0]));
     }
     if (yR) {
@@ -121,8 +123,9 @@ static int deriv_composite(gms_sim *sim, int ci, double t, const double *yT, con
             gms_v3_cross(wxJw, yR + 4, Jw);
             gms_v3_sub(rhs, Mc, wxJw);
             gms_m3_vec(kR + 4, c->Jinv, rhs);
+            gms_m3_vec(kR + 7, c->Jinv, Mc);
         } else {
-            memset(kR + 4, 0, 3 * sizeof *kR);
+            memset(kR + 4, 0, 6 * sizeof *kR);
         }
     }
     return 0;

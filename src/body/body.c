@@ -303,6 +303,14 @@ int gms_body_mass(const gms_sim *sim, int b, double *m, double cg[3], double J[9
     return 0;
 }
 
+int gms_body_cg_frame(const gms_sim *sim, int b)
+{
+    if (!valid_body(sim, b) || sim->body[b].mprop < 0) return -1;
+    const gms_comp_rec *root = &sim->comp[sim->body[b].mprop];
+    if (root->cg_frame >= 0) return root->cg_frame;
+    return root->next >= 0 ? sim->comp[root->next].cg_frame : root->frame;
+}
+
 int gms_body_force(const gms_sim *sim, int b, double f[3], double mom[3])
 {
     if (!valid_body(sim, b)) return -1;

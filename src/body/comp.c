@@ -395,6 +395,8 @@ int gms_comp_sum_forces_(gms_sim *sim, int b, double t, double FT[3], double MR[
         if (root->next < 0) gms_v3_copy(Ff, root->v);
         for (int c = root->next; c >= 0; c = sim->comp[c].next) {
             gms_comp_rec *r = &sim->comp[c];
+            /* idle jets and the like cost a test, not a conversion */
+            if (r->v[0] == 0 && r->v[1] == 0 && r->v[2] == 0) continue;
             const gms_xf *x = gms_xform_eval(sim, r->xf_axes, t);
             if (!x) return GMS_ERUN;
             double f[3];
@@ -429,6 +431,7 @@ int gms_comp_sum_forces_(gms_sim *sim, int b, double t, double FT[3], double MR[
         if (root->next < 0) gms_v3_copy(Mm, root->v);
         for (int c = root->next; c >= 0; c = sim->comp[c].next) {
             gms_comp_rec *r = &sim->comp[c];
+            if (r->v[0] == 0 && r->v[1] == 0 && r->v[2] == 0) continue;
             const gms_xf *x = gms_xform_eval(sim, r->xf_axes, t);
             if (!x) return GMS_ERUN;
             double m[3];

@@ -8,18 +8,10 @@
 
 /* The model table: keyword -> class.  Adding a model = one source file in
  * src/models/ and one line here. */
-extern const gms_model_class gms_model_orbrcs;
-extern const gms_model_class gms_model_radar;
-extern const gms_model_class gms_model_orbdap;
-extern const gms_model_class gms_model_orbguid;
+#include "models/orbiter.h"
 
 static const gms_model_class *const model_table[] = {
-#ifdef GMS_HAVE_ORBITER_MODELS
-    &gms_model_orbrcs,
-    &gms_model_radar,
-    &gms_model_orbdap,
-    &gms_model_orbguid,
-#endif
+    /* one line per model class */
     NULL,
 };
 

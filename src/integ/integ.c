@@ -70,7 +70,7 @@ static const double C_STAGE[4] = {0.0, 0.5, 0.5, 1.0};
 /* ---------------------------------------------------- stage formulas */
 /* group value at stage s (1..3) from y0 and the derivatives so far;
  * hk[j] is the derivative j steps back (hk[0] = k[0]) for Cowell */
-static inline void grp_stage(int m, int s, int n, double h, const double *y0, double k[4][8],
+static inline void grp_stage(int m, int s, int n, double h, const double *y0, double k[4][10],
                              double *ys, const double *const *hk)
 {
     int i;
@@ -90,7 +90,7 @@ static inline void grp_stage(int m, int s, int n, double h, const double *y0, do
     }
 }
 
-static inline void grp_final(int m, int n, double h, const double *y0, double k[4][8], double *y1,
+static inline void grp_final(int m, int n, double h, const double *y0, double k[4][10], double *y1,
                              const double *const *hk)
 {
     int i;
@@ -152,7 +152,10 @@ int gms_finite_n_(const double *v, int n)
 }
 
 /* Derivative of a generic body at time t and stage state (yT = r,v;
- * yR = q,w).  kT = (v, a), kR = (qd, wd). */
+ * yR = q,w).  kT = (v, a, a_ext), kR = (qd, wd, wd_ext): the parts due to
+ * the components' forces and moments, which are constant over a step, are
+ * also given alone so multistep methods can keep them out of their
+ * (smooth) history and apply them impulse-exact. */
 static int deriv_body(gms_sim *sim, int b, double t, const double *yT, const double *yR, double *kT,
                       double *kR)
 {
@@ -176,9 +179,11 @@ static int deriv_body(gms_sim *sim, int b, double t, const double *yT, const dou
             if (!g) return GMS_ERUN;
             gms_gravity_T_(sim, g, yT, a);
         }
-        if (massive) gms_v3_axpy(a, a, 1.0 / br->mass, FT);
-        gms_v3_copy(kT + 3, a);
-        if (!gms_finite_n_(kT, 6)) return gms_integ_fault_(sim, t, b, "acceleration");
+        double ae[3] = {0, 0, 0};
+        if (massive) gms_v3_scale(ae, FT, 1.0 / br->mass);
+        gms_v3_add(kT + 3, a, ae);
+        gms_v3_copy(kT + 6, ae);
+        if (!gms_finite_n_(kT, 9)) return gms_integ_fault_(sim, t, b, "acceleration");
     }
     if (yR) {
         gms_q_deriv(kR, yR, yR + 4);
@@ -189,10 +194,11 @@ static int deriv_body(gms_sim *sim, int b, double t, const double *yT, const dou
             gms_v3_cross(wxJw, yR + 4, Jw);
             gms_v3_sub(rhs, MR, wxJw);
             gms_m3_vec(kR + 4, br->Jrinv, rhs);
+            gms_m3_vec(kR + 7, br->Jrinv, MR);
         } else {
-            memset(kR + 4, 0, 3 * sizeof *kR);   /* particle: constant rate */
+            memset(kR + 4, 0, 6 * sizeof *kR);   /* particle: constant rate */
         }
-        if (!gms_finite_n_(kR, 7)) return gms_integ_fault_(sim, t, b, "angular acceleration");
+        if (!gms_finite_n_(kR, 10)) return gms_integ_fault_(sim, t, b, "angular acceleration");
     }
     return 0;
 }
@@ -212,7 +218,7 @@ int gms_integ_advance_(gms_sim *sim, const gms_prop *p, double t, double h, doub
 {
     double *T0 = p->tslot >= 0 ? TR(sim, 0, p->tslot) : NULL;
     double *R0 = p->rslot >= 0 ? RR(sim, 0, p->rslot) : NULL;
-    double kT[4][8], kq[4][8], kw[4][8], kR[8];
+    double kT[4][10], kq[4][10], kw[4][10], kR[10], eT[4][3], eW[4][3];
     double yT[6], yR[7];
     const double *hT[GMS_COWELL_K], *hq[GMS_COWELL_K], *hw[GMS_COWELL_K];
     int tm = p->tmethod, wm = p->wmethod, qm = p->qmethod;
@@ -220,64 +226,93 @@ int gms_integ_advance_(gms_sim *sim, const gms_prop *p, double t, double h, doub
         /* backward start and explicit sub-stepping use RK4 or Euler */
         tm = wm = qm = (sim->paper_start ? GMS_INTEG_RECTANGULAR : GMS_INTEG_RK4);
     }
+    const int tc = tm == GMS_INTEG_COWELL, wc = wm == GMS_INTEG_COWELL;
     int mask = S0;
     if (T0) mask |= gms_methods_[tm].stages;
     if (R0) mask |= gms_methods_[wm].stages | gms_methods_[qm].stages;
     int rc;
-    /* S0 */
-    if ((rc = p->deriv(sim, p->id, t, T0, R0, T0 ? kT[0] : NULL, R0 ? kR : NULL))) return rc;
-    if (T0) memcpy(T0 + 6, kT[0] + 3, 3 * sizeof(double));
-    if (R0) {
-        memcpy(R0 + 7, kR, 7 * sizeof(double));
-        memcpy(kq[0], kR, 4 * sizeof(double));
-        memcpy(kw[0], kR + 4, 3 * sizeof(double));
-    }
-    for (int j = 0; j < GMS_COWELL_K; j++) {
-        if (T0) hT[j] = TR(sim, j, p->tslot) + 6;   /* accelerations */
-        if (R0) {
-            hq[j] = RR(sim, j, p->rslot) + 7;
-            hw[j] = RR(sim, j, p->rslot) + 11;
-        }
-    }
-    double vk[4][8];   /* translational velocity-group derivatives = a */
-    if (T0) memcpy(vk[0], kT[0] + 3, 3 * sizeof(double));
-    for (int s = 1; s <= 3; s++) {
+    double vk[4][10];   /* velocity-group derivatives: a (smooth part for Cowell) */
+    for (int s = 0; s <= 3; s++) {
         if (!(mask & (1 << s))) continue;
         double ts = t + C_STAGE[s] * h;
-        if (T0) {
-            if (tm == GMS_INTEG_COWELL && s == 3) {
-                stoermer(h, T0, TR(sim, 1, p->tslot), hT, NULL, yT);
-                grp_stage(tm, s, 3, h, T0 + 3, vk, yT + 3, hT);
-            } else {
-                grp_stage(tm, s, 6, h, T0, kT, yT, NULL);
+        if (s > 0) {
+            if (T0) {
+                if (tc && s == 3) {
+                    /* predictor on the smooth history, plus the step's
+                     * constant external acceleration */
+                    stoermer(h, T0, TR(sim, 1, p->tslot), hT, NULL, yT);
+                    grp_stage(tm, s, 3, h, T0 + 3, vk, yT + 3, hT);
+                    gms_v3_axpy(yT, yT, 0.5 * h * h, eT[0]);
+                    gms_v3_axpy(yT + 3, yT + 3, h, eT[0]);
+                } else {
+                    grp_stage(tm, s, 6, h, T0, kT, yT, NULL);
+                }
+            }
+            if (R0) {
+                grp_stage(qm, s, 4, h, R0, kq, yR, hq);
+                grp_stage(wm, s, 3, h, R0 + 4, kw, yR + 4, hw);
+                if (wc && s == 3) gms_v3_axpy(yR + 4, yR + 4, h, eW[0]);
+                gms_q_normalize(yR, yR);
             }
         }
-        if (R0) {
-            grp_stage(qm, s, 4, h, R0, kq, yR, hq);
-            grp_stage(wm, s, 3, h, R0 + 4, kw, yR + 4, hw);
-            gms_q_normalize(yR, yR);
-        }
-        if ((rc = p->deriv(sim, p->id, ts, T0 ? yT : NULL, R0 ? yR : NULL, T0 ? kT[s] : NULL, R0 ? kR : NULL)))
+        const double *sT = s ? yT : T0, *sR = s ? yR : R0;
+        if ((rc = p->deriv(sim, p->id, ts, T0 ? sT : NULL, R0 ? sR : NULL, T0 ? kT[s] : NULL, R0 ? kR : NULL)))
             return rc;
-        if (T0) memcpy(vk[s], kT[s] + 3, 3 * sizeof(double));
+        if (T0) {
+            gms_v3_copy(eT[s], kT[s] + 6);
+            if (tc) gms_v3_sub(vk[s], kT[s] + 3, kT[s] + 6);
+            else gms_v3_copy(vk[s], kT[s] + 3);
+        }
         if (R0) {
             memcpy(kq[s], kR, 4 * sizeof(double));
-            memcpy(kw[s], kR + 4, 3 * sizeof(double));
+            gms_v3_copy(eW[s], kR + 7);
+            if (wc) gms_v3_sub(kw[s], kR + 4, kR + 7);
+            else gms_v3_copy(kw[s], kR + 4);
+        }
+        if (s == 0) {
+            /* the ring keeps the smooth part of the derivative: history for
+             * the multistep methods, whatever method is selected now */
+            if (T0) gms_v3_sub(T0 + 6, kT[0] + 3, kT[0] + 6);
+            if (R0) {
+                memcpy(R0 + 7, kR, 4 * sizeof(double));
+                gms_v3_sub(R0 + 11, kR + 4, kR + 7);
+            }
+            for (int j = 0; j < GMS_COWELL_K; j++) {
+                if (T0) hT[j] = TR(sim, j, p->tslot) + 6;
+                if (R0) {
+                    hq[j] = RR(sim, j, p->rslot) + 7;
+                    hw[j] = RR(sim, j, p->rslot) + 11;
+                }
+            }
         }
     }
     if (T0) {
-        if (tm == GMS_INTEG_COWELL) {
+        if (tc) {
+            /* Stoermer-Cowell / Adams-Moulton on the smooth part; the
+             * external part is constant over the step: exactly h and h^2/2 */
+            double ae[3];
+            gms_v3_add(ae, eT[0], eT[3]);
+            gms_v3_scale(ae, ae, 0.5);
             stoermer(h, T0, TR(sim, 1, p->tslot), hT, vk[3], outT);
             grp_final(tm, 3, h, T0 + 3, vk, outT + 3, hT);
+            gms_v3_axpy(outT, outT, 0.5 * h * h, ae);
+            gms_v3_axpy(outT + 3, outT + 3, h, ae);
         } else {
             grp_final(tm, 6, h, T0, kT, outT, NULL);
         }
-        if (!gms_finite_n_(outT, 6)) return gms_err_(sim, GMS_ERUN, "t=%.17g: %s: non-finite position or velocity", t + h, p->what);
+        if (!gms_finite_n_(outT, 6))
+            return gms_err_(sim, GMS_ERUN, "t=%.17g: %s: non-finite position or velocity", t + h, p->what);
     }
     if (R0) {
         grp_final(qm, 4, h, R0, kq, outR, hq);
         grp_final(wm, 3, h, R0 + 4, kw, outR + 4, hw);
-        if (!gms_finite_n_(outR, 7)) return gms_err_(sim, GMS_ERUN, "t=%.17g: %s: non-finite attitude or angular rate", t + h, p->what);
+        if (wc) {
+            double we[3];
+            gms_v3_add(we, eW[0], eW[3]);
+            gms_v3_axpy(outR + 4, outR + 4, 0.5 * h, we);
+        }
+        if (!gms_finite_n_(outR, 7))
+            return gms_err_(sim, GMS_ERUN, "t=%.17g: %s: non-finite attitude or angular rate", t + h, p->what);
         double n = gms_q_norm(outR);
         if (!(n > 1e-3)) return gms_err_(sim, GMS_ERUN, "t=%.17g: %s: degenerate attitude quaternion", t + h, p->what);
         gms_q_normalize(outR, outR);
@@ -316,16 +351,17 @@ int gms_integ_start_prop_(gms_sim *sim, const gms_prop *p)
             if (p->rslot >= 0) memcpy(RR(sim, 0, p->rslot), R, 7 * sizeof(double));
         }
         /* derivative at the new point: one S0 evaluation */
-        double kT[8], kR[8];
+        double kT[10], kR[10];
         double *T0 = p->tslot >= 0 ? TR(sim, 0, p->tslot) : NULL;
         double *R0 = p->rslot >= 0 ? RR(sim, 0, p->rslot) : NULL;
         if ((rc = p->deriv(sim, p->id, t - j * h, T0, R0, T0 ? kT : NULL, R0 ? kR : NULL))) goto done;
         if (T0) {
-            memcpy(T0 + 6, kT + 3, 3 * sizeof(double));
+            gms_v3_sub(T0 + 6, kT + 3, kT + 6);
             memcpy(TR(sim, j, p->tslot), T0, GMS_TS * sizeof(double));
         }
         if (R0) {
-            memcpy(R0 + 7, kR, 7 * sizeof(double));
+            memcpy(R0 + 7, kR, 4 * sizeof(double));
+            gms_v3_sub(R0 + 11, kR + 4, kR + 7);
             memcpy(RR(sim, j, p->rslot), R0, GMS_RS * sizeof(double));
         }
     }
@@ -335,7 +371,7 @@ done:
     if (p->rslot >= 0) memcpy(RR(sim, 0, p->rslot), R0s, sizeof R0s);
     /* re-evaluate at the current state so transforms and totals are current */
     if (!rc) {
-        double kT[8], kR[8];
+        double kT[10], kR[10];
         double *T0 = p->tslot >= 0 ? TR(sim, 0, p->tslot) : NULL;
         double *R0 = p->rslot >= 0 ? RR(sim, 0, p->rslot) : NULL;
         rc = p->deriv(sim, p->id, t, T0, R0, T0 ? kT : NULL, R0 ? kR : NULL);
@@ -383,7 +419,7 @@ static int advance_fast_run(gms_sim *sim, gms_prun *run, double t, double h)
     for (int i = 0; i < run->n; i++) {
         int s = run->slot0 + i;
         double *T0 = TR(sim, 0, s), *T1 = TR(sim, GMS_RING - 1, s);
-        double k[4][8], y[6], v[4][8];
+        double k[4][10], y[6], v[4][10];
         const double *hT[GMS_COWELL_K];
         if (m == GMS_INTEG_COWELL) {
             for (int j = 0; j < GMS_COWELL_K; j++) hT[j] = TR(sim, j, s) + 6;

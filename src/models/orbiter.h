@@ -1,0 +1,72 @@
+/* Interfaces between the section-8 orbiter models.  The executive never
+ * sees these (paper, section 2: "Additional functions may be provided for
+ * interaction between models. However, these operations are not visible at
+ * the executive level"); models find each other by instance name at link
+ * time and then call these functions.  All lengths are in the scenario's
+ * length unit (ft for English, m for SI), forces in its force unit. */
+#ifndef GMS_MODELS_ORBITER_H
+#define GMS_MODELS_ORBITER_H
+#include "gms/gms.h"
+
+extern const gms_model_class gms_model_orbrcs;
+extern const gms_model_class gms_model_radar;
+extern const gms_model_class gms_model_orbdap;
+extern const gms_model_class gms_model_orbguid;
+
+/* ------------------------------------------------------------- OrbRCS */
+#define GMS_RCS_MAXJET 44
+typedef struct gms_rcs_jet {
+    char name[8];
+    int vernier;            /* 1 vernier (~24 lbf), 0 primary (~870 lbf) */
+    double pos_s[3];        /* location in the structural frame, length unit */
+    double force_s[3];      /* thrust vector in structural axes, force unit */
+    double on_delay, off_delay;   /* s */
+} gms_rcs_jet;
+
+int    gms_orbrcs_jet_count(gms_model *rcs);
+const gms_rcs_jet *gms_orbrcs_jet(gms_model *rcs, int j);
+/* Command the jets: on[j] != 0 means commanded on from time t on, until a
+ * later command turns it off (delays apply to each transition). */
+int    gms_orbrcs_command(gms_model *rcs, const unsigned char *on, double t);
+/* the vehicle body and its structural frame, as the RCS resolved them */
+int    gms_orbrcs_vehicle(gms_model *rcs);
+int    gms_orbrcs_structural_frame(gms_model *rcs);
+/* propagation state: total propellant used (mass unit: lbm for English,
+ * kg for SI) and the impulse delivered so far (force unit * s, body axes) */
+double gms_orbrcs_propellant(gms_model *rcs);
+void   gms_orbrcs_impulse(gms_model *rcs, double impulse[3], double angular[3]);
+
+/* ------------------------------------------------------------- Radar */
+typedef struct gms_radar_meas {
+    double t;               /* time of the measurement */
+    int valid;              /* target within range limits and field of view */
+    double range, range_rate;
+    double az, el;          /* rad, in the sensor frame (az = atan2(y, x); el
+                               from the x-y plane, positive toward -z) */
+    double az_rate, el_rate;
+} gms_radar_meas;
+/* the latest measurement; returns 0, or -1 when none yet */
+int gms_radar_measurement(gms_model *radar, gms_radar_meas *m);
+/* the sensor frame (the frame the angles are in) */
+int gms_radar_frame(gms_model *radar);
+
+/* ------------------------------------------------------------- OrbDAP */
+enum gms_dap_mode {
+    GMS_DAP_FREE = 0,       /* no attitude control */
+    GMS_DAP_INERTIAL = 1,   /* hold an inertial attitude (Q_body,inertial) */
+    GMS_DAP_LVLH = 2,       /* hold an attitude in the vehicle's LVLH frame */
+    GMS_DAP_TRACK = 3       /* point a body axis at a direction (inertial) */
+};
+/* INERTIAL: q = Q_body,quatframe to hold (NULL: hold the current one).
+ * LVLH: q = Q_body,LVLH to hold (NULL: hold the current one).
+ * TRACK: axis = body axis (unit), dir = target direction in the quaternion
+ * frame, updated by calling again each guidance cycle. */
+int gms_orbdap_set_mode(gms_model *dap, int mode, const double q[4], const double axis[3], const double dir[3]);
+/* Translation pulses along body axes: cmd[i] in {-1, 0, +1} per axis X, Y,
+ * Z for `duration` seconds (primary jets).  A new call replaces the old. */
+int gms_orbdap_translate(gms_model *dap, const int cmd[3], double duration);
+/* attitude error (rad, body axes) and rate error (rad/s), and the active
+ * deadband and rate limit (rad, rad/s) */
+int gms_orbdap_errors(gms_model *dap, double att_err[3], double rate_err[3], double *deadband, double *rate_limit);
+
+#endif
