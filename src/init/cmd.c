@@ -293,7 +293,7 @@ static const double *resolve_qty(void *ctx, gms_scan *s, const gms_expr_ref *r)
 {
     gms_scenario *sc = ctx;
     void *tmp_;
-    if (!r->field) {
+    if (!r->field || !*r->field) {
         gms_scan_error_at(s, r->loc, "\"%s\" needs a quantity: write \"%s\".x or \"%s\".range", r->name, r->name, r->name);
         return NULL;
     }

@@ -327,14 +327,16 @@ static int read_file(gms_pp *pp, const char *path, gms_loc at, int chain)
     FILE *fp = fopen(path, "rb");
     if (!fp) { perr(pp, at, "cannot open '%s': %s", path, strerror(errno)); return -1; }
     struct stat st;
-    if (fstat(fileno(fp), &st) == 0 && S_ISDIR(st.st_mode)) {
+    memset(&st, 0, sizeof st);
+    int have_id = fstat(fileno(fp), &st) == 0;
+    if (have_id && S_ISDIR(st.st_mode)) {
         perr(pp, at, "cannot read '%s': is a directory", path);
         fclose(fp); return -1;
     }
     /* an include cycle: the same file is open on the stack */
     for (int i = 0; i < pp->nsrc; i++) {
         gms_src *s = &pp->src[i];
-        if (s->has_id && s->dev == st.st_dev && s->ino == st.st_ino) {
+        if (have_id && s->has_id && s->dev == st.st_dev && s->ino == st.st_ino) {
             size_t need = 64;
             for (int j = i; j < pp->nsrc; j++) need += strlen(pp->src[j].path) + 4;
             need += strlen(path);
@@ -376,7 +378,7 @@ static int read_file(gms_pp *pp, const char *path, gms_loc at, int chain)
     }
     int f = gms_diags_add_file(pp->d, path, buf ? buf : malloc(1), n);
     if (f < 0) { pp->fatal = 1; return -1; }
-    return push_src(pp, f, path, chain, &st);
+    return push_src(pp, f, path, chain, have_id ? &st : NULL);
 }
 
 int gms_pp_open_file(gms_pp *pp, const char *path)

@@ -1,0 +1,497 @@
+/* The body hierarchy and docking through the public API: the binary tree
+ * (first child / next sibling), relinking that refuses cycles, the
+ * propagation order (children before their parent, observed through an
+ * environment model's stage calls), and attach/detach: linear and angular
+ * momentum conserved across both, rigid motion while attached, derived
+ * member states, and a massless target carried by a vehicle
+ * (conventions.md, The body hierarchy; gms.h, Docking). */
+#include "gms/gms.h"
+#include "t.h"
+
+#include <stdlib.h>
+
+/* ---- small helpers ---- */
+
+static double vnorm(const double a[3]) { return sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
+
+static double vdist(const double a[3], const double b[3])
+{
+    double d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+    return vnorm(d);
+}
+
+static double max_diff(const double *a, const double *b, int n)
+{
+    double e = 0;
+    for (int i = 0; i < n; i++) {
+        double d = fabs(a[i] - b[i]);
+        if (d > e || isnan(d)) e = d;
+    }
+    return e;
+}
+
+static void vcross(double r[3], const double a[3], const double b[3])
+{
+    double t[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+    memcpy(r, t, sizeof t);
+}
+
+static void mvec(double r[3], const double m[9], const double v[3])
+{
+    double t[3];
+    for (int i = 0; i < 3; i++) t[i] = m[3 * i] * v[0] + m[3 * i + 1] * v[1] + m[3 * i + 2] * v[2];
+    memcpy(r, t, sizeof t);
+}
+
+static void mtvec(double r[3], const double m[9], const double v[3])
+{
+    double t[3];
+    for (int i = 0; i < 3; i++) t[i] = m[i] * v[0] + m[3 + i] * v[1] + m[6 + i] * v[2];
+    memcpy(r, t, sizeof t);
+}
+
+/* r = a * b^T */
+static void mmult(double r[9], const double a[9], const double b[9])
+{
+    double t[9];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) t[3 * i + j] = a[3 * i] * b[3 * j] + a[3 * i + 1] * b[3 * j + 1] + a[3 * i + 2] * b[3 * j + 2];
+    memcpy(r, t, sizeof t);
+}
+
+/* rotation matrix of Q_BA (v_B = q (x) v_A (x) q*) */
+static void q_matrix(double m[9], const double q[4])
+{
+    double a = q[0], b = q[1], c = q[2], d = q[3];
+    m[0] = a * a + b * b - c * c - d * d; m[1] = 2 * (b * c - a * d);       m[2] = 2 * (b * d + a * c);
+    m[3] = 2 * (b * c + a * d);           m[4] = a * a - b * b + c * c - d * d; m[5] = 2 * (c * d - a * b);
+    m[6] = 2 * (b * d - a * c);           m[7] = 2 * (c * d + a * b);       m[8] = a * a - b * b - c * c + d * d;
+}
+
+static int run_steps(gms_sim *sim, long n)
+{
+    for (long i = 0; i < n; i++) {
+        int rc = gms_sim_step(sim);
+        if (rc) {
+            fprintf(stderr, "step: %s\n", gms_sim_error(sim));
+            return rc;
+        }
+    }
+    return 0;
+}
+
+/* ======================================================================== */
+/* Hierarchy                                                                 */
+/* ======================================================================== */
+
+/* an environment model whose stage function logs the bodies it is called
+ * for: with rectangular integration one call per body per step, in the
+ * propagation order */
+typedef struct order_log {
+    int n;
+    int body[64];
+} order_log;
+
+static int log_stage(gms_model *m, int body, double t)
+{
+    (void)t;
+    order_log *lg = gms_model_data(m);
+    if (lg->n < 64) lg->body[lg->n++] = body;
+    return 0;
+}
+
+static const gms_model_class order_probe = {
+    .keyword = "OrderProbe",
+    .kind = GMS_MODEL_ENV,
+    .size = sizeof(order_log),
+    .summary = "logs the order of derivative evaluations",
+    .stage = log_stage,
+};
+
+/* position of body b in the log, -1 if absent */
+static int log_pos(const order_log *lg, int b)
+{
+    for (int i = 0; i < lg->n; i++)
+        if (lg->body[i] == b) return i;
+    return -1;
+}
+
+/* every body after all of its descendants, each exactly once */
+static int children_first(const gms_sim *sim, const order_log *lg, int nbody)
+{
+    if (lg->n != nbody) return 0;
+    for (int b = 0; b < nbody; b++) {
+        int pb = log_pos(lg, b);
+        if (pb < 0) return 0;
+        for (int p = gms_body_parent(sim, b); p >= 0; p = gms_body_parent(sim, p))
+            if (log_pos(lg, p) < pb) return 0;
+    }
+    return 1;
+}
+
+static void test_tree(void)
+{
+    gms_sim *sim = gms_sim_create();
+    T_OK(gms_gravity_set(sim, 0, 0, 1, 1) == 0);
+    int A = gms_body_add(sim, "A", GMS_ROOT);
+    int B = gms_body_add(sim, "B", A);
+    int C = gms_body_add(sim, "C", A);
+    int D = gms_body_add(sim, "D", B);
+    int E = gms_body_add(sim, "E", GMS_ROOT);
+    int F = gms_body_add(sim, "F", D);
+    T_OK(A == 0 && B == 1 && C == 2 && D == 3 && E == 4 && F == 5);
+    T_OK(gms_body_add(sim, "A", GMS_ROOT) < 0);   /* duplicate name */
+    T_OK(gms_body_add(sim, "G", 99) < 0);         /* bad parent */
+    T_OK(gms_body_find(sim, "D") == D && gms_body_find(sim, "nobody") < 0);
+    T_OK(gms_body_count(sim) == 6);
+    /* first child / next sibling, siblings in declaration order */
+    T_OK(gms_body_first_child(sim, GMS_ROOT) == A);
+    T_OK(gms_body_next_sibling(sim, A) == E && gms_body_next_sibling(sim, E) == -1);
+    T_OK(gms_body_first_child(sim, A) == B && gms_body_next_sibling(sim, B) == C);
+    T_OK(gms_body_next_sibling(sim, C) == -1 && gms_body_first_child(sim, C) == -1);
+    T_OK(gms_body_first_child(sim, B) == D && gms_body_first_child(sim, D) == F);
+    T_OK(gms_body_parent(sim, F) == D && gms_body_parent(sim, D) == B && gms_body_parent(sim, A) == GMS_ROOT);
+    /* cycles are refused and leave the tree as it was */
+    T_OK(gms_body_relink(sim, A, F) < 0);
+    T_OK(strstr(gms_sim_error(sim), "own ancestor") != NULL);
+    T_OK(gms_body_relink(sim, A, A) < 0);
+    T_OK(gms_body_relink(sim, B, D) < 0);
+    T_OK(gms_body_parent(sim, A) == GMS_ROOT && gms_body_parent(sim, B) == A);
+    T_OK(gms_body_first_child(sim, A) == B && gms_body_next_sibling(sim, B) == C);
+    /* a legal relink: C under F, then D to the top level */
+    T_OK(gms_body_relink(sim, C, F) == 0);
+    T_OK(gms_body_parent(sim, C) == F && gms_body_first_child(sim, F) == C);
+    T_OK(gms_body_next_sibling(sim, B) == -1);
+    T_OK(gms_body_relink(sim, D, GMS_ROOT) == 0);
+    T_OK(gms_body_first_child(sim, B) == -1);
+    T_OK(gms_body_first_child(sim, GMS_ROOT) == A && gms_body_next_sibling(sim, A) == E &&
+         gms_body_next_sibling(sim, E) == D);
+    /* now C is a descendant of D: D cannot go under C */
+    T_OK(gms_body_relink(sim, D, C) < 0);
+    /* relinking to the same parent moves the body to the end of the
+     * sibling list */
+    T_OK(gms_body_relink(sim, A, GMS_ROOT) == 0);
+    T_OK(gms_body_first_child(sim, GMS_ROOT) == E && gms_body_next_sibling(sim, D) == A &&
+         gms_body_next_sibling(sim, A) == -1);
+    gms_sim_destroy(sim);
+}
+
+static void test_propagation_order(void)
+{
+    gms_sim *sim = gms_sim_create();
+    T_OK(gms_gravity_set(sim, 0, 0, 1, 1) == 0);
+    T_OK(gms_sim_set_time(sim, 0.0, 0.1) == 0);
+    /* A(B(D(F)), C), E */
+    int A = gms_body_add(sim, "A", GMS_ROOT);
+    int B = gms_body_add(sim, "B", A);
+    int C = gms_body_add(sim, "C", A);
+    int D = gms_body_add(sim, "D", B);
+    int E = gms_body_add(sim, "E", GMS_ROOT);
+    int F = gms_body_add(sim, "F", D);
+    int mid = gms_model_create(sim, &order_probe, "probe");
+    T_OK(mid >= 0);
+    gms_model *m = gms_model_get(sim, mid);
+    for (int b = 0; b < 6; b++) {
+        const double v[3] = {1, 0, 0};
+        T_OK(gms_body_set_tstate(sim, b, GMS_FRAME_INERTIAL, GMS_INTEG_RECTANGULAR) == 0);
+        T_OK(gms_body_set_vel(sim, b, v) == 0);
+        T_OK(gms_model_bind_body(m, b) == 0);
+    }
+    T_OK(gms_sim_link(sim) == 0);
+    order_log *lg = gms_model_data(m);
+    lg->n = 0;
+    T_OK(gms_sim_step(sim) == 0);
+    /* the paper's traversal: down to F, then D, B, C (after its own
+     * children, none), A, E */
+    const int expect[6] = {F, D, B, C, A, E};
+    T_OK(lg->n == 6);
+    int same = lg->n == 6;
+    for (int i = 0; i < 6 && same; i++) same = lg->body[i] == expect[i];
+    T_CHECK(same, "order %d %d %d %d %d %d", lg->body[0], lg->body[1], lg->body[2], lg->body[3], lg->body[4],
+            lg->body[5]);
+    T_OK(children_first(sim, lg, 6));
+    /* relink at run time: C under F, E under C; the order follows */
+    T_OK(gms_body_relink(sim, C, F) == 0 && gms_body_relink(sim, E, C) == 0);
+    lg->n = 0;
+    T_OK(gms_sim_step(sim) == 0);
+    const int expect2[6] = {E, C, F, D, B, A};
+    same = lg->n == 6;
+    for (int i = 0; i < 6 && same; i++) same = lg->body[i] == expect2[i];
+    T_CHECK(same, "order after relink %d %d %d %d %d %d", lg->body[0], lg->body[1], lg->body[2], lg->body[3],
+            lg->body[4], lg->body[5]);
+    T_OK(children_first(sim, lg, 6));
+    /* every body still moved once per step: x = 0.2 */
+    for (int b = 0; b < 6; b++) {
+        gms_state st;
+        gms_body_state(sim, b, &st);
+        T_NEAR(st.r[0], 0.2, 1e-15);
+    }
+    gms_sim_destroy(sim);
+}
+
+/* ======================================================================== */
+/* Docking                                                                   */
+/* ======================================================================== */
+
+typedef struct rigid_ic {
+    const char *name;
+    double m, J[3], r[3], v[3], w[3], ang[3];
+} rigid_ic;
+
+static int add_rigid(gms_sim *sim, const rigid_ic *ic, int method)
+{
+    char fn[64];
+    snprintf(fn, sizeof fn, "%s axes", ic->name);
+    int f = gms_frame_add(sim, fn);
+    int b = gms_body_add(sim, ic->name, GMS_ROOT);
+    if (f < 0 || b < 0) return -1;
+    gms_euler_seq seq;
+    gms_euler_parse(&seq, "3-2-1");
+    if (gms_body_set_tstate(sim, b, GMS_FRAME_INERTIAL, method) || gms_body_set_rstate(sim, b, f, method) ||
+        gms_body_set_quat(sim, b, GMS_FRAME_INERTIAL, method) || gms_body_set_pos(sim, b, ic->r) ||
+        gms_body_set_vel(sim, b, ic->v) || gms_body_set_angvel(sim, b, ic->w) ||
+        gms_body_set_euler(sim, b, &seq, ic->ang))
+        return -1;
+    int root = gms_body_set_mprop(sim, b, "mass", f);
+    int c = gms_comp_alloc(sim, GMS_COMP_MASS, "structure", f);
+    const double J[6] = {ic->J[0], ic->J[1], ic->J[2], 0, 0, 0};
+    if (root < 0 || c < 0 || gms_comp_set_mass(sim, c, ic->m, NULL, -1, J) || gms_comp_link(sim, root, c)) return -1;
+    return b;
+}
+
+/* total linear momentum, angular momentum about the system CG (orbital
+ * part plus every body's spin C_IB J w), kinetic energy */
+static void momenta(const gms_sim *sim, const int *b, const rigid_ic *ic, int n, double P[3], double L[3],
+                    double *E)
+{
+    double m = 0, rc[3] = {0, 0, 0}, vc[3] = {0, 0, 0};
+    gms_state st[4];
+    for (int k = 0; k < n; k++) {
+        gms_body_state(sim, b[k], &st[k]);
+        m += ic[k].m;
+        for (int i = 0; i < 3; i++) {
+            rc[i] += ic[k].m * st[k].r[i];
+            vc[i] += ic[k].m * st[k].v[i];
+        }
+    }
+    for (int i = 0; i < 3; i++) {
+        P[i] = vc[i];
+        rc[i] /= m;
+        vc[i] /= m;
+        L[i] = 0;
+    }
+    *E = 0;
+    for (int k = 0; k < n; k++) {
+        double d[3], dv[3], h[3], M[9], Jw[3], hs[3];
+        for (int i = 0; i < 3; i++) {
+            d[i] = st[k].r[i] - rc[i];
+            dv[i] = st[k].v[i] - vc[i];
+        }
+        vcross(h, d, dv);
+        for (int i = 0; i < 3; i++) Jw[i] = ic[k].J[i] * st[k].w[i];
+        q_matrix(M, st[k].q);
+        mtvec(hs, M, Jw);
+        for (int i = 0; i < 3; i++) L[i] += ic[k].m * h[i] + hs[i];
+        *E += 0.5 * ic[k].m * (st[k].v[0] * st[k].v[0] + st[k].v[1] * st[k].v[1] + st[k].v[2] * st[k].v[2]);
+        *E += 0.5 * (Jw[0] * st[k].w[0] + Jw[1] * st[k].w[1] + Jw[2] * st[k].w[2]);
+    }
+}
+
+/* relative geometry of b1 seen from b0: offset in b0's axes and the
+ * rotation b1 <- b0 */
+static void relative(const gms_sim *sim, int b0, int b1, double off[3], double R[9])
+{
+    gms_state s0, s1;
+    gms_body_state(sim, b0, &s0);
+    gms_body_state(sim, b1, &s1);
+    double M0[9], M1[9], d[3] = {s1.r[0] - s0.r[0], s1.r[1] - s0.r[1], s1.r[2] - s0.r[2]};
+    q_matrix(M0, s0.q);
+    q_matrix(M1, s1.q);
+    mvec(off, M0, d);
+    mmult(R, M1, M0);
+}
+
+static void attach_case(int method)
+{
+    const char *mn = gms_integ_name(method);
+    const double h = 0.01;
+    gms_sim *sim = gms_sim_create();
+    T_OK(gms_gravity_set(sim, 0, 0, 1, 1) == 0);
+    T_OK(gms_sim_set_time(sim, 0.0, h) == 0);
+    const rigid_ic ic[2] = {
+        {"vehicle", 10, {2, 3, 4}, {0, 0, 0}, {1, 0, 0}, {0.1, 0.2, 0.3}, {0.1, 0.2, 0.3}},
+        {"module", 5, {1, 1.5, 2}, {3, 1, 0.5}, {-0.5, 0.2, 0.1}, {0, -0.3, 0.1}, {-0.5, 0.4, 1.0}},
+    };
+    int b[2];
+    for (int k = 0; k < 2; k++) T_OK((b[k] = add_rigid(sim, &ic[k], method)) >= 0);
+    T_OK(gms_sim_link(sim) == 0);
+    T_OK(gms_body_attach(sim, b[0], b[0]) < 0);
+    T_OK(gms_body_detach(sim, b[1]) < 0);   /* not attached */
+    double P0[3], L0[3], E0, P[3], L[3], E;
+    momenta(sim, b, ic, 2, P0, L0, &E0);
+    /* free motion first: momenta are conserved by each body */
+    T_OK(run_steps(sim, 50) == 0);
+    momenta(sim, b, ic, 2, P, L, &E);
+    double free_dL = vdist(L, L0) / vnorm(L0);
+    T_CHECK(vdist(P, P0) < 1e-13 && free_dL < 1e-10, "%s free: dP %.3g dL %.3g", mn, vdist(P, P0), free_dL);
+    /* dock the module to the vehicle */
+    double Pb[3], Lb[3], Eb;
+    momenta(sim, b, ic, 2, Pb, Lb, &Eb);
+    T_OK(gms_body_attach(sim, b[1], b[0]) == 0);
+    T_OK(gms_body_attached_to(sim, b[1]) == b[0] && gms_body_attached_to(sim, b[0]) == -1);
+    T_OK(gms_body_parent(sim, b[1]) == b[0] && gms_body_first_child(sim, b[0]) == b[1]);
+    T_OK(gms_body_attach(sim, b[1], b[0]) < 0);   /* already attached */
+    double Pa[3], La[3], Ea;
+    momenta(sim, b, ic, 2, Pa, La, &Ea);
+    double att_dP = vdist(Pa, Pb) / vnorm(Pb), att_dL = vdist(La, Lb) / vnorm(Lb);
+    T_CHECK(att_dP < 1e-14, "%s: linear momentum across attach: %.3g", mn, att_dP);
+    T_CHECK(att_dL < 1e-14, "%s: angular momentum across attach: %.3g", mn, att_dL);
+    T_CHECK(Ea < Eb, "%s: docking is inelastic: E %.6g -> %.6g", mn, Eb, Ea);
+    /* rigid while attached: offset in the vehicle's axes and relative
+     * attitude constant; members keep (derived) states */
+    double off0[3], R0[9], dist0;
+    relative(sim, b[0], b[1], off0, R0);
+    dist0 = vnorm(off0);
+    double worst_off = 0, worst_R = 0, worst_P = 0, worst_L = 0, worst_d = 0;
+    for (int k = 0; k < 100; k++) {
+        T_OK(gms_sim_step(sim) == 0);
+        gms_state st;
+        T_OK(gms_body_state(sim, b[1], &st) == 3 && gms_body_state(sim, b[0], &st) == 3);
+        double off[3], R[9];
+        relative(sim, b[0], b[1], off, R);
+        worst_off = fmax(worst_off, vdist(off, off0));
+        worst_d = fmax(worst_d, fabs(vnorm(off) - dist0));
+        worst_R = fmax(worst_R, max_diff(R, R0, 9));
+        momenta(sim, b, ic, 2, P, L, &E);
+        worst_P = fmax(worst_P, vdist(P, Pb) / vnorm(Pb));
+        worst_L = fmax(worst_L, vdist(L, Lb) / vnorm(Lb));
+    }
+    /* the stack turned: a rigid motion, not a standstill */
+    gms_state s0;
+    gms_body_state(sim, b[0], &s0);
+    T_CHECK(vnorm(s0.w) > 0.05, "%s: stack rate %.3g", mn, vnorm(s0.w));
+    printf("attach %-6s: across attach |dP|/P = %.3g, |dL|/L = %.3g; attached 100 steps: |d offset| = %.3g, "
+           "|d dist| = %.3g, |d R_rel| = %.3g, |dP|/P = %.3g, |dL|/L = %.3g\n",
+           mn, att_dP, att_dL, worst_off, worst_d, worst_R, worst_P, worst_L);
+    T_CHECK(worst_off < 1e-12 && worst_d < 1e-12, "%s: attached offset changed by %.3g", mn, worst_off);
+    T_CHECK(worst_R < 1e-12, "%s: attached relative attitude changed by %.3g", mn, worst_R);
+    T_CHECK(worst_P < 1e-13, "%s: linear momentum while attached: %.3g", mn, worst_P);
+    T_CHECK(worst_L < 1e-10, "%s: angular momentum while attached: %.3g", mn, worst_L);
+    /* undock */
+    gms_state before[2], after[2];
+    for (int k = 0; k < 2; k++) gms_body_state(sim, b[k], &before[k]);
+    momenta(sim, b, ic, 2, Pb, Lb, &Eb);
+    T_OK(gms_body_detach(sim, b[0]) < 0);   /* the base cannot be detached */
+    T_OK(gms_body_detach(sim, b[1]) == 0);
+    T_OK(gms_body_attached_to(sim, b[1]) == -1 && gms_body_parent(sim, b[1]) == GMS_ROOT);
+    T_OK(gms_body_first_child(sim, b[0]) == -1);
+    for (int k = 0; k < 2; k++) {
+        gms_body_state(sim, b[k], &after[k]);
+        T_CHECK(memcmp(&before[k], &after[k], sizeof before[k]) == 0, "%s: body %d state jumped at detach", mn, k);
+    }
+    momenta(sim, b, ic, 2, Pa, La, &Ea);
+    double det_dP = vdist(Pa, Pb) / vnorm(Pb), det_dL = vdist(La, Lb) / vnorm(Lb);
+    T_CHECK(det_dP < 1e-14 && det_dL < 1e-14, "%s: momenta across detach: %.3g %.3g", mn, det_dP, det_dL);
+    T_NEAR(Ea, Eb, 1e-14 * Eb);   /* splitting a rigid body costs nothing */
+    /* free again: each body on its own, momenta still conserved; the
+     * module leaves with the rigid-motion velocity it had */
+    worst_P = worst_L = 0;
+    for (int k = 0; k < 100; k++) {
+        T_OK(gms_sim_step(sim) == 0);
+        momenta(sim, b, ic, 2, P, L, &E);
+        worst_P = fmax(worst_P, vdist(P, Pb) / vnorm(Pb));
+        worst_L = fmax(worst_L, vdist(L, Lb) / vnorm(Lb));
+    }
+    gms_state st1;
+    gms_body_state(sim, b[1], &st1);
+    double expect[3];
+    for (int i = 0; i < 3; i++) expect[i] = before[1].r[i] + 100 * h * before[1].v[i];
+    printf("detach %-6s: across detach |dP|/P = %.3g, |dL|/L = %.3g; free 100 steps |dP|/P = %.3g, |dL|/L = %.3g\n",
+           mn, det_dP, det_dL, worst_P, worst_L);
+    T_CHECK(worst_P < 1e-13 && worst_L < 1e-10, "%s: momenta after detach: %.3g %.3g", mn, worst_P, worst_L);
+    T_CHECK(vdist(st1.r, expect) < 1e-12, "%s: module after detach off the straight line by %.3g", mn,
+            vdist(st1.r, expect));
+    T_CHECK(max_diff(st1.v, before[1].v, 3) < 1e-14, "%s: module velocity changed after detach", mn);
+    gms_sim_destroy(sim);
+}
+
+static void test_attach_detach(void)
+{
+    attach_case(GMS_INTEG_RK4);
+    attach_case(GMS_INTEG_COWELL);
+}
+
+/* A massless point target (translational state only) attached to a massive
+ * vehicle in orbit moves with the vehicle; the vehicle's own motion is not
+ * disturbed (compared with an identical free vehicle). */
+static void test_massless_target(void)
+{
+    const double h = 1e-3;
+    gms_sim *sim = gms_sim_create();
+    T_OK(gms_gravity_set(sim, 1, 0, 1.0, 0.1) == 0);
+    T_OK(gms_sim_set_time(sim, 0.0, h) == 0);
+    const rigid_ic ic[2] = {
+        {"vehicle", 100, {20, 30, 40}, {1, 0, 0}, {0, 1, 0.1}, {0.5, -0.2, 1.0}, {0.3, -0.1, 0.2}},
+        {"twin", 100, {20, 30, 40}, {1, 0, 0}, {0, 1, 0.1}, {0.5, -0.2, 1.0}, {0.3, -0.1, 0.2}},
+    };
+    int V = add_rigid(sim, &ic[0], GMS_INTEG_RK4);
+    int W = add_rigid(sim, &ic[1], GMS_INTEG_RK4);
+    int T = gms_body_add(sim, "target", GMS_ROOT);
+    const double rt[3] = {1.01, 0.005, -0.002}, vt[3] = {0.01, 1, 0.1};
+    T_OK(gms_body_set_tstate(sim, T, GMS_FRAME_INERTIAL, GMS_INTEG_RK4) == 0);
+    T_OK(gms_body_set_pos(sim, T, rt) == 0 && gms_body_set_vel(sim, T, vt) == 0);
+    T_OK(V >= 0 && W >= 0 && gms_sim_link(sim) == 0);
+    T_OK(run_steps(sim, 10) == 0);
+    T_OK(gms_body_attach(sim, T, V) == 0);
+    gms_state sv, st;
+    gms_body_state(sim, V, &sv);
+    T_OK(gms_body_state(sim, T, &st) == 1);
+    double M[9], off0[3], d[3];
+    q_matrix(M, sv.q);
+    for (int i = 0; i < 3; i++) d[i] = st.r[i] - sv.r[i];
+    mvec(off0, M, d);
+    double worst_off = 0, worst_v = 0, worst_twin = 0;
+    for (int k = 0; k < 500; k++) {
+        T_OK(gms_sim_step(sim) == 0);
+        gms_state sw;
+        gms_body_state(sim, V, &sv);
+        gms_body_state(sim, W, &sw);
+        T_OK(gms_body_state(sim, T, &st) == 1);
+        q_matrix(M, sv.q);
+        double off[3], wI[3], wxd[3];
+        for (int i = 0; i < 3; i++) d[i] = st.r[i] - sv.r[i];
+        mvec(off, M, d);
+        worst_off = fmax(worst_off, vdist(off, off0));
+        /* the target's velocity is the vehicle's rigid-body velocity */
+        mtvec(wI, M, sv.w);
+        vcross(wxd, wI, d);
+        for (int i = 0; i < 3; i++) wxd[i] += sv.v[i];
+        worst_v = fmax(worst_v, vdist(st.v, wxd));
+        worst_twin = fmax(worst_twin, vdist(sv.r, sw.r) + vdist(sv.v, sw.v) + max_diff(sv.q, sw.q, 4) +
+                                          max_diff(sv.w, sw.w, 3));
+    }
+    printf("massless target: offset in vehicle axes changes %.3g, velocity vs rigid motion %.3g, vehicle vs free "
+           "twin %.3g\n",
+           worst_off, worst_v, worst_twin);
+    T_CHECK(worst_off < 1e-14, "target offset in vehicle axes changed by %.3g", worst_off);
+    T_CHECK(worst_v < 1e-14, "target velocity vs rigid motion: %.3g", worst_v);
+    T_CHECK(worst_twin < 1e-13, "the massless target disturbed the vehicle: %.3g", worst_twin);
+    /* released, it flies on from where it was */
+    gms_state before;
+    gms_body_state(sim, T, &before);
+    T_OK(gms_body_detach(sim, T) == 0);
+    T_OK(gms_sim_step(sim) == 0);
+    gms_body_state(sim, T, &st);
+    T_CHECK(vdist(st.r, before.r) < 2 * h * vnorm(before.v) && vdist(st.r, before.r) > 0.5 * h * vnorm(before.v),
+            "target after release moved %.3g", vdist(st.r, before.r));
+    gms_sim_destroy(sim);
+}
+
+int main(void)
+{
+    T_RUN(test_tree);
+    T_RUN(test_propagation_order);
+    T_RUN(test_attach_detach);
+    T_RUN(test_massless_target);
+    T_END();
+}
