@@ -229,7 +229,7 @@ int main(int argc, char **argv)
         for (int i = 0; i < sum.n; i++) printf("  %s\n", sum.lines[i]);
         if (sum.dropped) printf("  ... %d more in %s/events.log\n", sum.dropped, out);
     }
-    printf("  outputs in %s/ (states.csv, print.txt, events.log)\n", out);
+    printf("  outputs in %s/ (states.csv, outputs.csv, print.txt, events.log)\n", out);
     int code = 0;
     if (res.signal) {
         fprintf(stderr, "gms: interrupted by signal %d at t = %.6f; outputs are complete to that cycle\n", res.signal,

@@ -6,6 +6,7 @@
 #include "gms/io.h"
 #include "internal.h"
 #include <errno.h>
+#include <stddef.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -13,15 +14,25 @@
 #include <time.h>
 
 typedef struct state_rec {
+    int32_t kind, body;   /* kind 1 */
+    int32_t valid, pad;
     double t;
-    int32_t body, valid;
     double v[13];
 } state_rec;
+
+#define MAX_OUT 480
+typedef struct out_rec {
+    int32_t kind, n;      /* kind 2 */
+    double t;
+    double v[MAX_OUT];
+} out_rec;
 
 typedef struct run_ctx {
     gms_sim *sim;
     gms_io *io;
-    int ch_states, ch_print, ch_events;
+    int ch_states, ch_print, ch_events, ch_outputs;
+    int nout;
+    const double *outv[MAX_OUT];
     const gms_run_opts *o;
     char *pbuf;
     size_t pcap;
@@ -42,10 +53,19 @@ static int csv_name(char *out, size_t cap, const char *s)
     return (int)k;
 }
 
+static int fmt_outputs(const out_rec *r, char *out, size_t cap)
+{
+    int k = snprintf(out, cap, "%.17g", r->t);
+    for (int i = 0; i < r->n && k < (int)cap; i++) k += snprintf(out + k, cap - (size_t)k, ",%.17g", r->v[i]);
+    if (k < (int)cap) k += snprintf(out + k, cap - (size_t)k, "\n");
+    return k < (int)cap ? k : -1;
+}
+
 static int fmt_state(void *ctx, const void *rec, size_t n, char *out, size_t cap)
 {
     run_ctx *rc = ctx;
     const state_rec *r = rec;
+    if (n >= sizeof(int32_t) && *(const int32_t *)rec == 2) return fmt_outputs(rec, out, cap);
     if (n != sizeof *r) return -1;
     int k = snprintf(out, cap, "%.17g,", r->t);
     k += csv_name(out + k, cap - (size_t)k, gms_body_name(rc->sim, r->body));
@@ -66,6 +86,7 @@ static int sample(run_ctx *c)
         state_rec r;
         gms_state st;
         memset(&r, 0, sizeof r);
+        r.kind = 1;
         r.t = t;
         r.body = b;
         r.valid = gms_body_state(sim, b, &st);
@@ -79,7 +100,39 @@ static int sample(run_ctx *c)
         }
         if (gms_io_record(c->io, c->ch_states, &r, sizeof r)) return -1;
     }
+    if (c->nout) {
+        out_rec o;
+        o.kind = 2;
+        o.n = c->nout;
+        o.t = t;
+        for (int i = 0; i < c->nout; i++) o.v[i] = *c->outv[i];
+        size_t n = offsetof(out_rec, v) + (size_t)c->nout * sizeof(double);
+        if (gms_io_record(c->io, c->ch_outputs, &o, n)) return -1;
+    }
     return 0;
+}
+
+/* outputs.csv: every model output, one column each ("model.field") */
+static int outputs_header(run_ctx *c, char *buf, size_t cap)
+{
+    gms_sim *sim = c->sim;
+    size_t k = (size_t)snprintf(buf, cap, "time");
+    for (int i = 0; i < sim->nmodel; i++) {
+        gms_model *m = sim->model[i];
+        if (!m->cls->outputs) continue;
+        const char *names[128];
+        const double *vals[128];
+        int n = m->cls->outputs(m, names, vals, 128);
+        for (int j = 0; j < n && c->nout < MAX_OUT; j++) {
+            char col[600], q[1300];
+            snprintf(col, sizeof col, "%s.%s", gms_model_name(m), names[j]);
+            csv_name(q, sizeof q, col);
+            if (k < cap) k += (size_t)snprintf(buf + k, cap - k, ",%s", q);
+            c->outv[c->nout++] = vals[j];
+        }
+    }
+    if (k < cap) k += (size_t)snprintf(buf + k, cap - k, "\n");
+    return k < cap ? (int)k : -1;
 }
 
 static const char *len_unit(const gms_sim *sim) { return sim->units == GMS_UNITS_SI ? "m" : "ft"; }
@@ -182,7 +235,9 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
     c.ch_print = c.ch_states < 0 ? -1 : gms_io_add_file(c.io, path, 4u << 20);
     snprintf(path, sizeof path, "%s/events.log", o->outdir);
     c.ch_events = c.ch_print < 0 ? -1 : gms_io_add_file(c.io, path, 1u << 20);
-    if (c.ch_events < 0 || gms_io_start(c.io)) {
+    snprintf(path, sizeof path, "%s/outputs.csv", o->outdir);
+    c.ch_outputs = c.ch_events < 0 ? -1 : gms_io_add_file(c.io, path, 8u << 20);
+    if (c.ch_outputs < 0 || gms_io_start(c.io)) {
         snprintf(res->msg, sizeof res->msg, "%s", gms_io_error(c.io));
         gms_io_close(c.io);
         free(c.pbuf);
@@ -202,6 +257,12 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
     int64_t prtk = o->print_dt > 0 ? (int64_t)llround(o->print_dt / sim->h) : 1;
     if (logk < 1) logk = 1;
     if (prtk < 1) prtk = 1;
+    if (!rc) {
+        char *hb = malloc(1 << 16);
+        int hn = hb ? outputs_header(&c, hb, 1 << 16) : -1;
+        rc = hn < 0 ? -1 : gms_io_text(c.io, c.ch_outputs, hb, (size_t)hn);
+        free(hb);
+    }
     if (!rc) rc = sample(&c);
     if (!rc) rc = print_all(&c);
     if (rc) {
