@@ -1,6 +1,7 @@
 # gms — top-level build.  `make` builds build/libgms.a and build/gms quickly;
 # tests, sanitizer builds, fuzzers and benchmarks have their own targets.
 CC      ?= cc
+CLANG   ?= $(shell command -v clang-14 || command -v clang || echo clang)
 BUILD   ?= build
 OPT     ?= -O2 -g
 # -ffp-contract=off: no fused multiply-add, so results are identical across
@@ -65,7 +66,7 @@ check-test: $(BUILD)/gms $(TBIN)
 	sh tests/run.sh $(BUILD)
 
 asan:
-	$(MAKE) BUILD=build-asan CC=clang \
+	$(MAKE) BUILD=build-asan CC=$(CLANG) \
 	  OPT="-O1 -g -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" \
 	  check-test
 

@@ -1,6 +1,8 @@
 #!/bin/sh
 # Runs every test program in $1/tests and prints one closing line with the totals.
 B=${1:-build}
+GMS_BIN=$(cd "$(dirname "$B/gms")" && pwd)/gms; export GMS_BIN
+GMS_ROOT=$(pwd); export GMS_ROOT
 pass=0; fail=0; bad=""
 for t in "$B"/tests/test_*; do
   case "$t" in *.o|*.d) continue;; esac

@@ -238,7 +238,7 @@ typedef struct rigid_ic {
     double m, J[3], r[3], v[3], w[3], ang[3];
 } rigid_ic;
 
-static int add_rigid(gms_sim *sim, const rigid_ic *ic, int method)
+static int add_rigid(gms_sim *sim, const rigid_ic *ic, int method, int qframe)
 {
     char fn[64];
     snprintf(fn, sizeof fn, "%s axes", ic->name);
@@ -248,7 +248,7 @@ static int add_rigid(gms_sim *sim, const rigid_ic *ic, int method)
     gms_euler_seq seq;
     gms_euler_parse(&seq, "3-2-1");
     if (gms_body_set_tstate(sim, b, GMS_FRAME_INERTIAL, method) || gms_body_set_rstate(sim, b, f, method) ||
-        gms_body_set_quat(sim, b, GMS_FRAME_INERTIAL, method) || gms_body_set_pos(sim, b, ic->r) ||
+        gms_body_set_quat(sim, b, qframe, method) || gms_body_set_pos(sim, b, ic->r) ||
         gms_body_set_vel(sim, b, ic->v) || gms_body_set_angvel(sim, b, ic->w) ||
         gms_body_set_euler(sim, b, &seq, ic->ang))
         return -1;
@@ -259,10 +259,22 @@ static int add_rigid(gms_sim *sim, const rigid_ic *ic, int method)
     return b;
 }
 
+/* rotation body <- inertial of a state whose quaternion is relative to a
+ * Quat frame R with rotation MRI (R <- I) */
+static void body_matrix(double M[9], const gms_state *st, const double MRI[9])
+{
+    double Mq[9], t[9];
+    q_matrix(Mq, st->q);
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            t[3 * i + j] = Mq[3 * i] * MRI[j] + Mq[3 * i + 1] * MRI[3 + j] + Mq[3 * i + 2] * MRI[6 + j];
+    memcpy(M, t, sizeof t);
+}
+
 /* total linear momentum, angular momentum about the system CG (orbital
  * part plus every body's spin C_IB J w), kinetic energy */
-static void momenta(const gms_sim *sim, const int *b, const rigid_ic *ic, int n, double P[3], double L[3],
-                    double *E)
+static void momenta(const gms_sim *sim, const int *b, const rigid_ic *ic, int n, const double MRI[9], double P[3],
+                    double L[3], double *E)
 {
     double m = 0, rc[3] = {0, 0, 0}, vc[3] = {0, 0, 0};
     gms_state st[4];
@@ -289,7 +301,7 @@ static void momenta(const gms_sim *sim, const int *b, const rigid_ic *ic, int n,
         }
         vcross(h, d, dv);
         for (int i = 0; i < 3; i++) Jw[i] = ic[k].J[i] * st[k].w[i];
-        q_matrix(M, st[k].q);
+        body_matrix(M, &st[k], MRI);
         mtvec(hs, M, Jw);
         for (int i = 0; i < 3; i++) L[i] += ic[k].m * h[i] + hs[i];
         *E += 0.5 * ic[k].m * (st[k].v[0] * st[k].v[0] + st[k].v[1] * st[k].v[1] + st[k].v[2] * st[k].v[2]);
@@ -299,50 +311,65 @@ static void momenta(const gms_sim *sim, const int *b, const rigid_ic *ic, int n,
 
 /* relative geometry of b1 seen from b0: offset in b0's axes and the
  * rotation b1 <- b0 */
-static void relative(const gms_sim *sim, int b0, int b1, double off[3], double R[9])
+static void relative(const gms_sim *sim, int b0, int b1, const double MRI[9], double off[3], double R[9])
 {
     gms_state s0, s1;
     gms_body_state(sim, b0, &s0);
     gms_body_state(sim, b1, &s1);
     double M0[9], M1[9], d[3] = {s1.r[0] - s0.r[0], s1.r[1] - s0.r[1], s1.r[2] - s0.r[2]};
-    q_matrix(M0, s0.q);
-    q_matrix(M1, s1.q);
+    body_matrix(M0, &s0, MRI);
+    body_matrix(M1, &s1, MRI);
     mvec(off, M0, d);
     mmult(R, M1, M0);
 }
 
-static void attach_case(int method)
+/* two massive 6-DOF bodies in free space; quat_m50: their quaternions are
+ * relative to a frame "mean 1950" turned against "inertial" */
+static void attach_case(int method, int quat_m50)
 {
-    const char *mn = gms_integ_name(method);
+    char mn[64];
+    snprintf(mn, sizeof mn, "%s%s", gms_integ_name(method), quat_m50 ? "/M50" : "");
     const double h = 0.01;
     gms_sim *sim = gms_sim_create();
     T_OK(gms_gravity_set(sim, 0, 0, 1, 1) == 0);
     T_OK(gms_sim_set_time(sim, 0.0, h) == 0);
+    double MRI[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    int qframe = GMS_FRAME_INERTIAL;
+    if (quat_m50) {
+        /* [I:M50] = R1(0.3) R3(0.7) (inertial <- M50): MRI is its transpose */
+        const double c3 = cos(0.7), s3 = sin(0.7), c1 = cos(0.3), s1 = sin(0.3);
+        const double M[9] = {c3, s3, 0, -c1 * s3, c1 * c3, s1, s1 * s3, -s1 * c3, c1};
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++) MRI[3 * i + j] = M[3 * j + i];
+        qframe = gms_frame_add(sim, "mean 1950");
+        int x = gms_xform_declare(sim, "[I:M50]", GMS_FRAME_INERTIAL, qframe);
+        T_OK(gms_xform_set_constant(sim, x, M, NULL) == 0);
+    }
     const rigid_ic ic[2] = {
         {"vehicle", 10, {2, 3, 4}, {0, 0, 0}, {1, 0, 0}, {0.1, 0.2, 0.3}, {0.1, 0.2, 0.3}},
         {"module", 5, {1, 1.5, 2}, {3, 1, 0.5}, {-0.5, 0.2, 0.1}, {0, -0.3, 0.1}, {-0.5, 0.4, 1.0}},
     };
     int b[2];
-    for (int k = 0; k < 2; k++) T_OK((b[k] = add_rigid(sim, &ic[k], method)) >= 0);
+    for (int k = 0; k < 2; k++) T_OK((b[k] = add_rigid(sim, &ic[k], method, qframe)) >= 0);
     T_OK(gms_sim_link(sim) == 0);
     T_OK(gms_body_attach(sim, b[0], b[0]) < 0);
     T_OK(gms_body_detach(sim, b[1]) < 0);   /* not attached */
     double P0[3], L0[3], E0, P[3], L[3], E;
-    momenta(sim, b, ic, 2, P0, L0, &E0);
+    momenta(sim, b, ic, 2, MRI, P0, L0, &E0);
     /* free motion first: momenta are conserved by each body */
     T_OK(run_steps(sim, 50) == 0);
-    momenta(sim, b, ic, 2, P, L, &E);
+    momenta(sim, b, ic, 2, MRI, P, L, &E);
     double free_dL = vdist(L, L0) / vnorm(L0);
     T_CHECK(vdist(P, P0) < 1e-13 && free_dL < 1e-10, "%s free: dP %.3g dL %.3g", mn, vdist(P, P0), free_dL);
     /* dock the module to the vehicle */
     double Pb[3], Lb[3], Eb;
-    momenta(sim, b, ic, 2, Pb, Lb, &Eb);
+    momenta(sim, b, ic, 2, MRI, Pb, Lb, &Eb);
     T_OK(gms_body_attach(sim, b[1], b[0]) == 0);
     T_OK(gms_body_attached_to(sim, b[1]) == b[0] && gms_body_attached_to(sim, b[0]) == -1);
     T_OK(gms_body_parent(sim, b[1]) == b[0] && gms_body_first_child(sim, b[0]) == b[1]);
     T_OK(gms_body_attach(sim, b[1], b[0]) < 0);   /* already attached */
     double Pa[3], La[3], Ea;
-    momenta(sim, b, ic, 2, Pa, La, &Ea);
+    momenta(sim, b, ic, 2, MRI, Pa, La, &Ea);
     double att_dP = vdist(Pa, Pb) / vnorm(Pb), att_dL = vdist(La, Lb) / vnorm(Lb);
     T_CHECK(att_dP < 1e-14, "%s: linear momentum across attach: %.3g", mn, att_dP);
     T_CHECK(att_dL < 1e-14, "%s: angular momentum across attach: %.3g", mn, att_dL);
@@ -350,7 +377,7 @@ static void attach_case(int method)
     /* rigid while attached: offset in the vehicle's axes and relative
      * attitude constant; members keep (derived) states */
     double off0[3], R0[9], dist0;
-    relative(sim, b[0], b[1], off0, R0);
+    relative(sim, b[0], b[1], MRI, off0, R0);
     dist0 = vnorm(off0);
     double worst_off = 0, worst_R = 0, worst_P = 0, worst_L = 0, worst_d = 0;
     for (int k = 0; k < 100; k++) {
@@ -358,11 +385,11 @@ static void attach_case(int method)
         gms_state st;
         T_OK(gms_body_state(sim, b[1], &st) == 3 && gms_body_state(sim, b[0], &st) == 3);
         double off[3], R[9];
-        relative(sim, b[0], b[1], off, R);
+        relative(sim, b[0], b[1], MRI, off, R);
         worst_off = fmax(worst_off, vdist(off, off0));
         worst_d = fmax(worst_d, fabs(vnorm(off) - dist0));
         worst_R = fmax(worst_R, max_diff(R, R0, 9));
-        momenta(sim, b, ic, 2, P, L, &E);
+        momenta(sim, b, ic, 2, MRI, P, L, &E);
         worst_P = fmax(worst_P, vdist(P, Pb) / vnorm(Pb));
         worst_L = fmax(worst_L, vdist(L, Lb) / vnorm(Lb));
     }
@@ -380,7 +407,7 @@ static void attach_case(int method)
     /* undock */
     gms_state before[2], after[2];
     for (int k = 0; k < 2; k++) gms_body_state(sim, b[k], &before[k]);
-    momenta(sim, b, ic, 2, Pb, Lb, &Eb);
+    momenta(sim, b, ic, 2, MRI, Pb, Lb, &Eb);
     T_OK(gms_body_detach(sim, b[0]) < 0);   /* the base cannot be detached */
     T_OK(gms_body_detach(sim, b[1]) == 0);
     T_OK(gms_body_attached_to(sim, b[1]) == -1 && gms_body_parent(sim, b[1]) == GMS_ROOT);
@@ -389,7 +416,7 @@ static void attach_case(int method)
         gms_body_state(sim, b[k], &after[k]);
         T_CHECK(memcmp(&before[k], &after[k], sizeof before[k]) == 0, "%s: body %d state jumped at detach", mn, k);
     }
-    momenta(sim, b, ic, 2, Pa, La, &Ea);
+    momenta(sim, b, ic, 2, MRI, Pa, La, &Ea);
     double det_dP = vdist(Pa, Pb) / vnorm(Pb), det_dL = vdist(La, Lb) / vnorm(Lb);
     T_CHECK(det_dP < 1e-14 && det_dL < 1e-14, "%s: momenta across detach: %.3g %.3g", mn, det_dP, det_dL);
     T_NEAR(Ea, Eb, 1e-14 * Eb);   /* splitting a rigid body costs nothing */
@@ -398,7 +425,7 @@ static void attach_case(int method)
     worst_P = worst_L = 0;
     for (int k = 0; k < 100; k++) {
         T_OK(gms_sim_step(sim) == 0);
-        momenta(sim, b, ic, 2, P, L, &E);
+        momenta(sim, b, ic, 2, MRI, P, L, &E);
         worst_P = fmax(worst_P, vdist(P, Pb) / vnorm(Pb));
         worst_L = fmax(worst_L, vdist(L, Lb) / vnorm(Lb));
     }
@@ -417,8 +444,9 @@ static void attach_case(int method)
 
 static void test_attach_detach(void)
 {
-    attach_case(GMS_INTEG_RK4);
-    attach_case(GMS_INTEG_COWELL);
+    attach_case(GMS_INTEG_RK4, 0);
+    attach_case(GMS_INTEG_COWELL, 0);
+    attach_case(GMS_INTEG_RK4, 1);
 }
 
 /* A massless point target (translational state only) attached to a massive
@@ -434,8 +462,8 @@ static void test_massless_target(void)
         {"vehicle", 100, {20, 30, 40}, {1, 0, 0}, {0, 1, 0.1}, {0.5, -0.2, 1.0}, {0.3, -0.1, 0.2}},
         {"twin", 100, {20, 30, 40}, {1, 0, 0}, {0, 1, 0.1}, {0.5, -0.2, 1.0}, {0.3, -0.1, 0.2}},
     };
-    int V = add_rigid(sim, &ic[0], GMS_INTEG_RK4);
-    int W = add_rigid(sim, &ic[1], GMS_INTEG_RK4);
+    int V = add_rigid(sim, &ic[0], GMS_INTEG_RK4, GMS_FRAME_INERTIAL);
+    int W = add_rigid(sim, &ic[1], GMS_INTEG_RK4, GMS_FRAME_INERTIAL);
     int T = gms_body_add(sim, "target", GMS_ROOT);
     const double rt[3] = {1.01, 0.005, -0.002}, vt[3] = {0.01, 1, 0.1};
     T_OK(gms_body_set_tstate(sim, T, GMS_FRAME_INERTIAL, GMS_INTEG_RK4) == 0);

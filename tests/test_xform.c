@@ -687,6 +687,119 @@ static void test_nearest_rotation(void)
     gms_sim_destroy(sim);
 }
 
+/* A body whose Quat frame is not its Tstate frame (section 8's "mean 1950"
+ * related to "inertial" by [I:M50]): the class-2 transform's origin is the
+ * CG in Quat-frame coordinates, and chains through it (built at link after
+ * the identity transform exists) map the CG to the body origin.  Initial
+ * conditions given in another frame are converted. */
+static void test_attitude_quat_frame(void)
+{
+    const double M50[9] = {0.683481810691, -.729963786754, -.00233360053191, 0.729959452662, 0.683485794199,
+                           -.00251551851639, 0.003431220390, 0.000015877300, 0.999994113200};
+    gms_sim *sim = new_sim();
+    T_OK(gms_sim_set_time(sim, 0.0, 0.04) == 0);
+    int fm = gms_frame_add(sim, "mean 1950"), fb = gms_frame_add(sim, "orbiter body");
+    int fov = gms_frame_add(sim, "orbiter vehicle"), ft = gms_frame_add(sim, "target body");
+    int xm = gms_xform_declare(sim, "[I:M50]", GMS_FRAME_INERTIAL, fm);
+    T_OK(gms_xform_set_constant(sim, xm, M50, NULL) == 0);
+    int xbov = gms_xform_declare(sim, "[B:OV]", fb, fov);
+    const double Mbov[9] = {-1, 0, 0, 0, 1, 0, 0, 0, -1}, dbov[3] = {1, 0, 0.5};
+    T_OK(gms_xform_set_constant(sim, xbov, Mbov, dbov) == 0);
+    /* the Shuttle: Tstate inertial, Quat mean 1950, forces in the
+     * structural frame (a chain inertial <- M50 <- body <- vehicle) */
+    int b = gms_body_add(sim, "Shuttle", GMS_ROOT);
+    const double r0[3] = {11915001.5369, 8086863.11685, -16878413.7981};
+    const double v0[3] = {-12956.2421875, 21558.2304687, 1171.98974609}, w0[3] = {0.01, -0.02, 0.03};
+    T_OK(gms_body_set_tstate(sim, b, GMS_FRAME_INERTIAL, GMS_INTEG_RK4) == 0);
+    T_OK(gms_body_set_pos(sim, b, r0) == 0 && gms_body_set_vel(sim, b, v0) == 0);
+    T_OK(gms_body_set_rstate(sim, b, fb, GMS_INTEG_RK4) == 0);
+    T_OK(gms_body_set_quat(sim, b, fm, GMS_INTEG_RK4) == 0);
+    T_OK(gms_body_set_angvel(sim, b, w0) == 0);
+    gms_euler_seq seq;
+    gms_euler_parse(&seq, "Pitch-Yaw-Roll");
+    const double ang[3] = {1.43620392, 0.69847930, 0.27676572};
+    T_OK(gms_body_set_euler(sim, b, &seq, ang) == 0);
+    int fr = gms_body_set_fvect(sim, b, "total body force", fov);
+    T_OK(fr >= 0);
+    /* the target: initial conditions given in mean 1950, attitude too */
+    int tb = gms_body_add(sim, "Target", GMS_ROOT);
+    T_OK(gms_body_set_tstate(sim, tb, GMS_FRAME_INERTIAL, GMS_INTEG_RK4) == 0);
+    T_OK(gms_body_set_rstate(sim, tb, ft, GMS_INTEG_RK4) == 0);
+    T_OK(gms_body_set_quat(sim, tb, GMS_FRAME_INERTIAL, GMS_INTEG_RK4) == 0);
+    T_OK(gms_body_set_init_frame(sim, tb, fm) == 0);
+    T_OK(gms_body_set_pos(sim, tb, r0) == 0 && gms_body_set_vel(sim, tb, v0) == 0);
+    T_OK(gms_body_set_euler(sim, tb, &seq, ang) == 0);
+    T_OK(gms_sim_link(sim) == 0);
+    gms_xf vm;
+    T_OK(eval_copy(sim, xm, 0, &vm) == 0);   /* corrected M50 */
+    int xa = gms_xform_lookup(sim, fb, fm);
+    T_OK(xa >= 0 && gms_xform_class(sim, xa) == GMS_XF_ATTITUDE);
+    int xbi = gms_xform_lookup(sim, fb, GMS_FRAME_INERTIAL);
+    int xovi = gms_xform_lookup(sim, fov, GMS_FRAME_INERTIAL);
+    T_OK(xbi >= 0 && xovi >= 0);
+    double worst = 0;
+    for (int k = 0; k < 3; k++) {
+        double t = gms_sim_time(sim);
+        gms_state st;
+        T_OK(gms_body_state(sim, b, &st) == 3);
+        gms_xf va, vb, vo;
+        T_OK(eval_copy(sim, xa, t, &va) == 0 && eval_copy(sim, xbi, t, &vb) == 0 && eval_copy(sim, xovi, t, &vo) == 0);
+        /* origin: CG in M50 coordinates, M_M50,I r = M50^T r */
+        double rm[3], vmv[3];
+        mtvec(rm, vm.M, st.r);
+        mtvec(vmv, vm.M, st.v);
+        worst = fmax(worst, max_diff(va.d, rm, 3) / vnorm(rm));
+        worst = fmax(worst, max_diff(va.dd, vmv, 3) / vnorm(vmv));
+        /* the CG is the body origin; in the vehicle frame it is d of [B:OV] */
+        double pb[3], po[3];
+        gms_xf_point(&vb, st.r, pb);
+        gms_xf_point(&vo, st.r, po);
+        worst = fmax(worst, vnorm(pb) / vnorm(st.r));
+        worst = fmax(worst, max_diff(po, dbov, 3) / vnorm(st.r));
+        /* rotation body <- inertial = Q_F,M50 M_M50,I */
+        double Mq[9], Mt[9], P[9];
+        q_matrix(Mq, st.q);
+        mtrans(Mt, vm.M);
+        mmul(P, Mq, Mt);
+        worst = fmax(worst, max_diff(vb.M, P, 9));
+        T_OK(gms_sim_step(sim) == 0);
+    }
+    T_CHECK(worst < 1e-14, "attitude transform with Quat frame mean 1950: %.3g", worst);
+    /* the target's initial state was converted from mean 1950 */
+    {
+        gms_state st;
+        T_OK(gms_body_state(sim, tb, &st) == 3);
+        double q0[4], Me[9], Mt[9], P[9], Mq[9];
+        gms_euler_to_q(q0, &seq, ang);
+        q_matrix(Me, q0);
+        mtrans(Mt, vm.M);
+        mmul(P, Me, Mt);   /* F <- M50 <- I */
+        q_matrix(Mq, st.q);
+        T_CHECK(max_diff(Mq, P, 9) < 1e-14, "initial attitude relative to mean 1950: %.3g", max_diff(Mq, P, 9));
+    }
+    gms_sim_destroy(sim);
+    sim = new_sim();
+    fm = gms_frame_add(sim, "mean 1950");
+    xm = gms_xform_declare(sim, "[I:M50]", GMS_FRAME_INERTIAL, fm);
+    T_OK(gms_xform_set_constant(sim, xm, M50, NULL) == 0);
+    tb = gms_body_add(sim, "Target", GMS_ROOT);
+    T_OK(gms_body_set_tstate(sim, tb, GMS_FRAME_INERTIAL, GMS_INTEG_RK4) == 0);
+    T_OK(gms_body_set_init_frame(sim, tb, fm) == 0);
+    T_OK(gms_body_set_pos(sim, tb, r0) == 0 && gms_body_set_vel(sim, tb, v0) == 0);
+    T_OK(gms_sim_link(sim) == 0);
+    {
+        gms_state st;
+        T_OK(gms_body_state(sim, tb, &st) == 1);
+        T_OK(eval_copy(sim, xm, 0, &vm) == 0);
+        double ri[3], vi[3];
+        mvec(ri, vm.M, r0);
+        mvec(vi, vm.M, v0);
+        T_CHECK(max_diff(st.r, ri, 3) < 1e-15 * vnorm(r0) && max_diff(st.v, vi, 3) < 1e-15 * vnorm(v0),
+                "initial position from mean 1950: %.3g", max_diff(st.r, ri, 3));
+    }
+    gms_sim_destroy(sim);
+}
+
 /* Composites that refer to each other cannot be resolved: a link error. */
 static void test_using_errors(void)
 {
@@ -735,6 +848,7 @@ int main(void)
     T_RUN(test_chain);
     T_RUN(test_attitude_refresh);
     T_RUN(test_transport_theorem);
+    T_RUN(test_attitude_quat_frame);
     T_RUN(test_nearest_rotation);
     T_RUN(test_using_errors);
     T_END();

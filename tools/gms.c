@@ -235,6 +235,9 @@ int main(int argc, char **argv)
         fprintf(stderr, "gms: interrupted by signal %d at t = %.6f; outputs are complete to that cycle\n", res.signal,
                 res.t_end);
         code = res.signal == SIGINT ? 130 : 143;
+    } else if (st == GMS_EIO) {
+        fprintf(stderr, "gms: error: %s\n", res.msg);
+        code = 2;
     } else if (st) {
         fprintf(stderr, "gms: run-time fault: %s\n", res.msg);
         fprintf(stderr, "gms: outputs in %s/ are complete up to t = %.6f\n", out, res.t_end);

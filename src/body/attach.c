@@ -23,11 +23,13 @@ int gms_body_attached_to(const gms_sim *sim, int a)
     return c->member[0] == a ? -1 : c->member[0];
 }
 
-/* rotation T<-R between a member's Tstate and Quat frames (constant) */
-static void tq_rot(const gms_sim *sim, int b, double M_RT[9])
+/* rotation R<-T between a member's Tstate and Quat frames (constant; the
+ * relation may be a generated transform, valid once evaluated) */
+static void tq_rot(gms_sim *sim, int b, double M_RT[9])
 {
     const gms_body_rec *br = &sim->body[b];
-    if (br->xf_tq >= 0) gms_m3_copy(M_RT, sim->xf[br->xf_tq].v.M);
+    const gms_xf *x = br->xf_tq >= 0 ? gms_xform_eval(sim, br->xf_tq, gms_sim_time(sim)) : NULL;
+    if (x) gms_m3_copy(M_RT, x->M);
     else gms_m3_identity(M_RT);
 }
 

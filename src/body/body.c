@@ -343,8 +343,11 @@ void gms_body_push_attitude_(gms_sim *sim, int b, const double *ts, const double
     memset(v.dd, 0, sizeof v.dd);
     if (ts) {
         if (r->xf_tq >= 0) {
-            /* Tstate and Quat frames are related by constants */
-            const gms_xf *c = &sim->xf[r->xf_tq].v;
+            /* Tstate and Quat frames are related by constants; the relation
+             * may be a generated inverse or chain, whose stored value is only
+             * current once evaluated */
+            const gms_xf *c = gms_xform_eval(sim, r->xf_tq, t);
+            if (!c) c = &sim->xf[r->xf_tq].v;
             gms_xf_point(c, ts, v.d);
             gms_xf_vector(c, ts + 3, v.dd);
         } else {

@@ -255,7 +255,7 @@ int gms_io_flush(gms_io *io)
     return bad ? -1 : 0;
 }
 
-int gms_io_close(gms_io *io)
+int gms_io_close(gms_io *io, char *msg, size_t msgn)
 {
     if (!io) return 0;
     int rc = gms_io_flush(io);
@@ -276,6 +276,7 @@ int gms_io_close(gms_io *io)
         free(c->buf);
         free(c->path);
     }
+    if (rc && msg && msgn) snprintf(msg, msgn, "%s", io->errmsg);
     pthread_mutex_destroy(&io->mu);
     pthread_cond_destroy(&io->more);
     pthread_cond_destroy(&io->room);

@@ -225,7 +225,7 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
     c.pbuf = malloc(c.pcap);
     if (!c.io || !c.pbuf) {
         free(c.pbuf);
-        gms_io_close(c.io);
+        gms_io_close(c.io, NULL, 0);
         snprintf(res->msg, sizeof res->msg, "out of memory");
         return res->status = GMS_ENOMEM;
     }
@@ -239,7 +239,7 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
     c.ch_outputs = c.ch_events < 0 ? -1 : gms_io_add_file(c.io, path, 8u << 20);
     if (c.ch_outputs < 0 || gms_io_start(c.io)) {
         snprintf(res->msg, sizeof res->msg, "%s", gms_io_error(c.io));
-        gms_io_close(c.io);
+        gms_io_close(c.io, NULL, 0);
         free(c.pbuf);
         return res->status = GMS_EIO;
     }
@@ -313,9 +313,10 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
         gms_io_text(c.io, c.ch_events, msg, (size_t)k < sizeof msg ? (size_t)k : sizeof msg - 1);
     }
     gms_sim_set_log(sim, old_log, old_ctx);
-    if (gms_io_close(c.io) && !res->status) {
+    char iomsg[512] = "";
+    if (gms_io_close(c.io, iomsg, sizeof iomsg) && !res->status) {
         res->status = GMS_EIO;
-        snprintf(res->msg, sizeof res->msg, "output could not be written completely");
+        snprintf(res->msg, sizeof res->msg, "output could not be written completely: %s", iomsg);
     }
     free(c.pbuf);
     return res->status;

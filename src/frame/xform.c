@@ -382,7 +382,9 @@ static int find_chain(gms_sim *sim, int to, int from, int exclude, int *comp, un
     }
     for (int i = 0; i < sim->nxf; i++) {
         const gms_xform_rec *r = &sim->xf[i];
-        if (i == exclude || !usable(r) || r->cls == GMS_XF_INVERSE || r->cls == GMS_XF_CHAIN) continue;
+        /* the identity (frame -1 to -1, made by a lookup from a frame to
+         * itself) is no edge */
+        if (i == exclude || r->to < 0 || !usable(r) || r->cls == GMS_XF_INVERSE || r->cls == GMS_XF_CHAIN) continue;
         deg[r->to + 1]++;
         deg[r->from + 1]++;
         nedge += 2;
@@ -398,7 +400,7 @@ static int find_chain(gms_sim *sim, int to, int from, int exclude, int *comp, un
     }
     for (int i = 0; i < sim->nxf; i++) {
         const gms_xform_rec *r = &sim->xf[i];
-        if (i == exclude || !usable(r) || r->cls == GMS_XF_INVERSE || r->cls == GMS_XF_CHAIN) continue;
+        if (i == exclude || r->to < 0 || !usable(r) || r->cls == GMS_XF_INVERSE || r->cls == GMS_XF_CHAIN) continue;
         /* edge from->to uses i forward (+), to->from uses it inverted (-) */
         adj[deg[r->from] + fill[r->from]++] = 2 * i;
         adj[deg[r->to] + fill[r->to]++] = 2 * i + 1;

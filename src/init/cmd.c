@@ -1073,11 +1073,11 @@ static int link_all(gms_scenario *sc)
         /* locate the error at the declaration of the first object it names */
         const char *msg = gms_sim_error(sim);
         gms_loc loc = {0, 0, 0, 0};
-        const char *q = strchr(msg, '"');
-        if (q) {
-            char name[GMS_NAME_MAX];
+        for (const char *q = strchr(msg, '"'); q && !loc.file;) {
             const char *e = strchr(q + 1, '"');
-            size_t n = e ? (size_t)(e - q - 1) : 0;
+            if (!e) break;
+            char name[GMS_NAME_MAX];
+            size_t n = (size_t)(e - q - 1);
             if (n < sizeof name) {
                 memcpy(name, q + 1, n);
                 name[n] = 0;
@@ -1091,6 +1091,7 @@ static int link_all(gms_scenario *sc)
                 int f = gms_frame_find(sim, name);
                 if (!loc.file && f >= 0 && f < sc->nframe_loc) loc = sc->frame_loc[f];
             }
+            q = strchr(e + 1, '"');
         }
         return sim_err(sc, loc);
     }

@@ -377,27 +377,32 @@ int gms_ascii_casecmp(const char *a, const char *b)
 
 enum { NEAR_MAX = 128 };
 
-/* case-insensitive Levenshtein distance, giving up (returning limit+1)
- * once every entry of a row exceeds limit */
+/* case-insensitive edit distance with adjacent transpositions ("Frmae"
+ * is one edit from "Frame"), giving up (returning limit+1) once every entry
+ * of a row exceeds limit */
 static int distance(const char *a, size_t la, const char *b, size_t lb, int limit)
 {
-    int row[NEAR_MAX + 1];
-    for (size_t j = 0; j <= lb; j++) row[j] = (int)j;
+    int r0[NEAR_MAX + 1], r1[NEAR_MAX + 1], r2[NEAR_MAX + 1];
+    int *pp = r0, *prev = r1, *row = r2;
+    for (size_t j = 0; j <= lb; j++) prev[j] = (int)j;
     for (size_t i = 1; i <= la; i++) {
-        int diag = row[0], best;
+        int best;
         row[0] = (int)i; best = row[0];
         for (size_t j = 1; j <= lb; j++) {
-            int up = row[j];
-            int cost = lower((unsigned char)a[i - 1]) != lower((unsigned char)b[j - 1]);
-            int v = diag + cost;
-            if (up + 1 < v) v = up + 1;
+            int ca = lower((unsigned char)a[i - 1]), cb = lower((unsigned char)b[j - 1]);
+            int v = prev[j - 1] + (ca != cb);
+            if (prev[j] + 1 < v) v = prev[j] + 1;
             if (row[j - 1] + 1 < v) v = row[j - 1] + 1;
-            row[j] = v; diag = up;
+            if (i > 1 && j > 1 && ca == lower((unsigned char)b[j - 2]) &&
+                lower((unsigned char)a[i - 2]) == cb && pp[j - 2] + 1 < v)
+                v = pp[j - 2] + 1;
+            row[j] = v;
             if (v < best) best = v;
         }
         if (best > limit) return limit + 1;
+        int *t = pp; pp = prev; prev = row; row = t;
     }
-    return row[lb];
+    return prev[lb];
 }
 
 void gms_nearest_init(gms_nearest *nr, const char *name)

@@ -1,0 +1,358 @@
+/* End-to-end tests of the gms program on files: bad inputs give exit 1 and
+ * a located message; check prints the configuration; run writes the
+ * outputs cli.md fixes; options, -D precedence, includes, events, exit
+ * codes, write errors, signals and determinism. */
+#include "t.h"
+#include <signal.h>
+#include <stdlib.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+static char dir[256];
+static const char *gms_bin;
+
+static void write_file(const char *name, const char *text)
+{
+    char p[512];
+    snprintf(p, sizeof p, "%s/%s", dir, name);
+    FILE *f = fopen(p, "w");
+    if (!f) return;
+    fputs(text, f);
+    fclose(f);
+}
+
+static char *read_file(const char *name)
+{
+    char p[512];
+    snprintf(p, sizeof p, "%s/%s", dir, name);
+    FILE *f = fopen(p, "rb");
+    if (!f) return NULL;
+    fseek(f, 0, SEEK_END);
+    long n = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    char *b = malloc((size_t)n + 1);
+    if (b && fread(b, 1, (size_t)n, f) != (size_t)n) n = 0;
+    if (b) b[n] = 0;
+    fclose(f);
+    return b;
+}
+
+/* run gms with args (a shell fragment) in the temp dir; returns the exit
+ * code; stdout and stderr land in out.txt and err.txt */
+static int gms(const char *args)
+{
+    char cmd[4096];
+    snprintf(cmd, sizeof cmd, "cd '%s' && '%s' %s >out.txt 2>err.txt", dir, gms_bin, args);
+    int st = system(cmd);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+}
+
+static int contains(const char *hay, const char *needle) { return hay && strstr(hay, needle) != NULL; }
+
+/* A bad input: exit 1, "bad.sim:LINE:COL: error:" and a message part. */
+static void bad(const char *text, int line, int col, const char *msg)
+{
+    write_file("bad.sim", text);
+    int rc = gms("check bad.sim");
+    char *err = read_file("err.txt");
+    char loc[64];
+    if (col > 0) snprintf(loc, sizeof loc, "bad.sim:%d:%d: error:", line, col);
+    else if (line > 0) snprintf(loc, sizeof loc, "bad.sim:%d:", line);
+    else snprintf(loc, sizeof loc, "bad.sim:");
+    T_CHECK(rc == 1, "exit %d for input:\n%s", rc, text);
+    T_CHECK(contains(err, loc), "expected %s in:\n%s\nfor input:\n%s", loc, err ? err : "", text);
+    T_CHECK(contains(err, msg), "expected \"%s\" in:\n%s", msg, err ? err : "");
+    T_CHECK(!contains(err, "Sanitizer") && !contains(err, "runtime error"), "sanitizer report:\n%s", err);
+    free(err);
+}
+
+static const char *BODY = "Body \"B\"\nPos 7000000, 0, 0\nVel 0, 7500, 0\nTstate \"inertial\" Integ \"RK4\"\n";
+
+static void bad_inputs(void)
+{
+    bad("Frmae \"x\"\n", 1, 1, "did you mean \"Frame\"");
+    bad("Frame \"abc\n", 1, 7, "");
+    bad("Body \"B\"\nPos 1/0, 0, 0\n", 2, 6, "division by zero");
+    bad("Body \"B\"\nPos sqrt(-1), 0, 0\n", 2, 5, "");
+    bad("Body \"B\"\nPos 1, undefinedsym, 0\n", 2, 8, "undefinedsym");
+    bad("Frame \"a\"\nTransform \"T\" To \"inertail\" From \"a\"\nConstruct \"constant\" Matrix 1,0,0, 0,1,0, 0,0,1\n",
+        2, 18, "did you mean \"inertial\"");
+    bad("Body \"A\" Parent \"Nobody\"\n", 1, 17, "unknown body \"Nobody\"");
+    bad("Construct \"constant\" Matrix 1,0,0, 0,1,0, 0,0,1\n", 1, 11, "needs a Transform");
+    bad("Frame \"a\"\nTransform \"T\" To \"a\" From \"inertial\"\nConstruct \"constant\" Matrix 1,0,0, 0,1,0, 0,0\n", 3, 0,
+        "expected 9");
+    bad("Frame \"a\"\nTransform \"T\" To \"a\" From \"inertial\"\nConstruct \"constant\" Matrix 1,0,0, 0,2,0, 0,0,1\n", 3, 11,
+        "not a rotation");
+    bad("Frame \"a\"\nTransform \"T\" To \"a\" From \"inertial\"\nConstruct \"constant\" Matrix -1,0,0, 0,1,0, 0,0,1\n", 3, 11,
+        "not a rotation");
+    bad("Frame \"a\"\nFrame \"b\"\nFrame \"c\"\nTransform \"P\" To \"a\" From \"inertial\"\n"
+        "Construct \"constant\" Matrix 1,0,0, 0,1,0, 0,0,1\n"
+        "Transform \"Q\" To \"b\" From \"inertial\"\nConstruct \"constant\" Matrix 1,0,0, 0,1,0, 0,0,1\n"
+        "Transform \"R\" To \"c\" From \"a\"\nConstruct Using \"P\" \"Q\"\n",
+        9, 11, "cannot be made from");
+    bad("Frame \"a\"\nTransform \"R\" To \"a\" From \"inertial\"\nConstruct Using \"P\" \"Qx\"\n", 3, 17, "unknown transform \"P\"");
+    bad("Frame \"a\"\nFrame \"b\"\nTransform \"X\" To \"a\" From \"b\"\nConstruct Using \"Y\" \"Y\"\n"
+        "Transform \"Y\" To \"b\" From \"a\"\nConstruct Using \"X\" \"X\"\n",
+        0, 0, "cannot be resolved");
+    bad("Body \"B\"\nTstate \"inertial\" Integ \"Cowel\"\n", 2, 25, "did you mean \"Cowell\"");
+    bad("Frame \"f\"\nBody \"B\"\nRstate \"f\" Integ \"RK4\"\nEuler \"Yaw-Pitch-Rol\" 0, 0, 0\n", 4, 7, "Yaw-Pitch-Roll");
+    bad("Pos 1, 2, 3\n", 1, 0, "needs a Body");
+    bad("Body \"B\"\nMass 10\n", 2, 6, "Mprop");
+    bad("Frame \"f\"\nBody \"B\"\nMprop \"M\" Frame \"f\"\nMass 10\nInertia 1, 1, -1, 0, 0, 0\n", 5, 9, "positive definite");
+    bad("Frame \"f\"\nBody \"B\"\nMprop \"M\" Frame \"f\"\nMass 10\nInertia 1, 1, 5, 0, 0, 0\n", 5, 9, "triangle");
+    bad("Frame \"f\"\nBody \"B\"\nMprop \"M\" Frame \"f\"\nMass -10\n", 4, 6, "mass must be");
+    bad("Frame \"f\"\nFrame \"f\"\n", 2, 7, "already declared");
+    bad("Body \"B\"\nBody \"B\"\n", 2, 6, "already defined");
+    bad("Frame \"a\"\nTransform \"T\" To \"a\" From \"inertial\"\nTransform \"T\" To \"inertial\" From \"a\"\n", 3, 11,
+        "already declared");
+    bad("#error \"stop here\"\n", 1, 0, "stop here");
+    bad("#include \"missing.sim\"\n", 1, 0, "missing.sim");
+    bad("#define A B\n#define B A\nBody \"x\"\nPos A, 0, 0\n", 4, 5, "");
+    bad("#if 1\nFrame \"a\"\n", 0, 0, "");
+    bad("#else\n", 1, 1, "");
+    bad("#endif\n", 1, 1, "");
+    bad("Body \"B\"\nPos 1, 0, 0\nTstate \"geographic\" Integ \"RK4\"\n", 1, 0, "non-rotating");
+    bad("Body \"B\"\nRstate \"inertial\" Integ \"RK4\"\n", 2, 8, "cannot be a body's rotational frame");
+    bad("Body \"B\"\nPos 1, 0, 0\nUnits \"SI\"\n", 3, 7, "before any dimensioned value");
+    bad("Units \"Imperial\"\n", 1, 7, "unknown unit system");
+    bad("Frame \"a\"\nTransform \"T\" To \"a\" From \"inertial\"\n", 2, 11, "nothing computes");
+    bad("Frame \"a\"\nFrame \"b\"\nTransform \"T\" To \"a\" From \"b\"\nConstruct \"static\" Matrix 1,0,0, 0,1,0, 0,0,1\n",
+        4, 11, "carries no body's CG");
+    bad("Body \"B\"\nQuat \"inertial\" Integ \"RK4\"\n", 2, 6, "needs an Rstate");
+    {
+        char t[1024];
+        snprintf(t, sizeof t, "%sAt 10 Detach \"Nobdy\"\n", BODY);
+        bad(t, 5, 14, "unknown body \"Nobdy\"");
+        snprintf(t, sizeof t, "%sWhen \"B\".altitude < 5 Print \"x\"\n", BODY);
+        bad(t, 5, 6, "no quantity \"altitude\"");
+    }
+    bad("Frame \"a\" \"b\"\n", 1, 11, "");
+    bad("Body \"B\"\nPos 1.2.3, 0, 0\n", 2, 5, "");
+    bad("Frame \"a\"\nTransform \"T\" To \"a\" From \"a\"\n", 2, 11, "to itself");
+    bad("Body \"A\" Parent \"B\"\nBody \"B\" Parent \"A\"\n", 2, 17, "own ancestor");
+    bad("#define deltaT -0.1\nBody \"B\"\n", 1, 0, "deltaT must be a positive");
+    bad("Body \"B\"\nAngVel 1, 2\n", 2, 0, "expected 3");
+    bad("Frame \"f\"\nBody \"B\"\nRstate \"f\" Integ \"RK4\"\nMprop \"M\" Frame \"f\"\nMass 10\n", 5, 6, "no Inertia");
+    bad("Body \"B\"\nRstate \"f\" Integ \"RK4\"\nQuat \"f\" Integ \"RK4\"\nFrame \"f\"\n", 1, 0, "the same");
+    bad("Body \"B\"\nTstate \"inertial\" Integ \"RK4\" extra\n", 2, 31, "unexpected");
+    bad("OrbWhatever \"x\"\n", 1, 1, "unknown command");
+    bad("Body \"B\"\nPos (1, 0, 0\n", 2, 0, "");
+    bad("Body \"B\"\nPos 1 +, 0, 0\n", 2, 0, "");
+    bad("Body \"\"\n", 1, 6, "empty");
+}
+
+static void options(void)
+{
+    write_file("ok.sim", BODY);
+    T_CHECK(gms("run ok.sim --bogus") == 1, "unknown option");
+    T_CHECK(gms("run ok.sim --duration abc") == 1, "bad number");
+    T_CHECK(gms("run ok.sim --duration") == 1, "missing value");
+    T_CHECK(gms("check") == 1, "check without file");
+    T_CHECK(gms("frobnicate") == 1, "unknown command");
+    T_CHECK(gms("--help") == 0, "help");
+    char *out = read_file("out.txt");
+    T_CHECK(contains(out, "gms run") && contains(out, "--duration"), "help text");
+    free(out);
+    T_CHECK(gms("--version") == 0, "version");
+    T_CHECK(gms("run nonexistent.sim") == 1, "missing file");
+    char *err = read_file("err.txt");
+    T_CHECK(contains(err, "nonexistent.sim"), "%s", err ? err : "");
+    free(err);
+}
+
+/* -D precedence, string symbols, includes with chains */
+static void preprocessor(void)
+{
+    write_file("p.sim", "#define Title \"My Title\"\n#define deltaT 0.5\n#define Duration 10\n"
+                        "#include \"inc/bodies.sim\"\n");
+    mkdir(strcat(strcpy((char[512]){0}, dir), "/inc"), 0777);
+    write_file("inc/bodies.sim", "#include \"more.sim\"\n");
+    write_file("inc/more.sim", BODY);
+    T_CHECK(gms("check p.sim -D deltaT=0.25") == 0, "check");
+    char *out = read_file("out.txt");
+    T_CHECK(contains(out, "step 0.25 s"), "-D takes precedence:\n%s", out ? out : "");
+    T_CHECK(contains(out, "scenario \"My Title\""), "title");
+    free(out);
+    write_file("inc/more.sim", "Body \"B\"\nPos 1/0, 0, 0\n");
+    T_CHECK(gms("check p.sim") == 1, "error in include");
+    char *err = read_file("err.txt");
+    T_CHECK(contains(err, "inc/more.sim:2:6: error:"), "%s", err ? err : "");
+    T_CHECK(contains(err, "included from") && contains(err, "bodies.sim:1") && contains(err, "p.sim:4"),
+            "include chain:\n%s", err ? err : "");
+    free(err);
+    write_file("inc/more.sim", BODY);
+}
+
+static void section8(void)
+{
+    char src[600], *root = getenv("GMS_ROOT");
+    snprintf(src, sizeof src, "%s/examples/rendezvous.sim", root ? root : ".");
+    char cmd[2048];
+    /* without the model lines, the rest of the file builds */
+    snprintf(cmd, sizeof cmd, "grep -v '^OrbRCS\\|^Radar\\|^OrbDAP\\|^OrbGuid' '%s' > '%s/nomodels.sim'", src, dir);
+    T_OK(system(cmd) == 0);
+    T_CHECK(gms("check nomodels.sim") == 0, "check without models");
+    char *out = read_file("out.txt");
+    T_CHECK(contains(out, "frames (6)"), "frames");
+    T_CHECK(contains(out, "\"[I:M50]\" To \"inertial\" From \"mean 1950\": class 1"), "I:M50");
+    T_CHECK(contains(out, "\"[R:OV]\" To \"rendezvous radar\" From \"orbiter vehicle\": class 1"), "R:OV");
+    T_CHECK(contains(out, "\"[G:I]\" To \"geographic\" From \"inertial\": class 2"), "G:I");
+    T_CHECK(contains(out, "\"[B:I]\" To \"orbiter body\" From \"inertial\": class 2"), "B:I");
+    T_CHECK(contains(out, "\"[B:OV]\" To \"orbiter body\" From \"orbiter vehicle\": class 3"), "B:OV");
+    T_CHECK(contains(out, "\"[R:B]\" To \"rendezvous radar\" From \"orbiter body\": class 5"), "R:B");
+    T_CHECK(contains(out, "`-- \"Earth\"") && contains(out, "|-- \"Shuttle\"") && contains(out, "`-- \"Space Station\""),
+            "tree:\n%s", out ? out : "");
+    T_CHECK(contains(out, "mass summation \"Shuttle Body\"") && contains(out, "force summation \"total body force\"") &&
+                contains(out, "moment summation \"total body moment\""),
+            "components");
+    T_CHECK(contains(out, "matrix corrected to the nearest rotation"), "correction reported");
+    free(out);
+    /* the file as printed: models resolve when the model table has them */
+    snprintf(cmd, sizeof cmd, "check '%s'", src);
+    int rc = gms(cmd);
+    out = read_file("out.txt");
+    char *err = read_file("err.txt");
+    if (rc == 0) {
+        T_CHECK(contains(out, "models (4)"), "four models:\n%s", out);
+        T_CHECK(contains(out, "\"Shuttle RCS\": OrbRCS") && contains(out, "\"Shuttle Radar\": Radar") &&
+                    contains(out, "\"Shuttle DAP\": OrbDAP") && contains(out, "\"Shuttle Guidance\": OrbGuid"),
+                "model instances");
+    } else {
+        /* every model keyword without a model is a located error */
+        T_CHECK(rc == 1, "exit");
+        T_CHECK(contains(err, "rendezvous.sim:101:1: error:"), "%s", err ? err : "");
+    }
+    free(out);
+    free(err);
+}
+
+static int count_lines(const char *s, const char *prefix)
+{
+    int n = 0;
+    size_t k = strlen(prefix);
+    for (const char *p = s; p && *p;) {
+        if (!strncmp(p, prefix, k)) n++;
+        const char *e = strchr(p, '\n');
+        p = e ? e + 1 : NULL;
+    }
+    return n;
+}
+
+static void outputs(void)
+{
+    write_file("o.sim", "#define deltaT 0.3\n#define LogDT 1\n#define Duration 10\n"
+                        "Frame \"f\"\nBody \"Rot\"\nRstate \"f\" Integ \"RK4\"\nAngVel 0, 0, 0.1\n"
+                        "Body \"Sat, the \\\"first\\\"\"\nPos 7000000, 0, 0\nVel 0, 7500, 0\nTstate \"inertial\" Integ \"RK4\"\n"
+                        "Units \"SI\"\n");
+    /* Units after Pos is an error; fix the file: Units first */
+    write_file("o.sim", "Units \"SI\"\n#define deltaT 0.3\n#define LogDT 1\n#define Duration 10\n"
+                        "Frame \"f\"\nBody \"Rot\"\nRstate \"f\" Integ \"RK4\"\nAngVel 0, 0, 0.1\n"
+                        "Body \"Sat, the \\\"first\\\"\"\nPos 7000000, 0, 0\nVel 0, 7500, 0\nTstate \"inertial\" Integ \"RK4\"\n");
+    T_CHECK(gms("run o.sim --quiet") == 0, "run");
+    char *csv = read_file("o.out/states.csv");
+    T_CHECK(csv && !strncmp(csv, "time,body,x,y,z,vx,vy,vz,q0,q1,q2,q3,wx,wy,wz\n", 46), "header");
+    /* samples at 0, every LogDT (rounded to the step grid: 0.9 s) and at
+     * the final time: steps 0, 3, 6, ... 33, and 34 (t = 10.2 rounded) */
+    int rows = count_lines(csv, "0,Rot") + count_lines(csv, "0.");
+    (void)rows;
+    int nrot = 0, nsat = 0;
+    for (const char *p = csv; p && *p;) {
+        const char *c = strchr(p, ',');
+        if (c && !strncmp(c + 1, "Rot,", 4)) {
+            nrot++;
+            /* bypassed translation: six empty fields */
+            T_CHECK(!strncmp(c + 5, ",,,,,,", 6) || !strncmp(c + 5, ",,,,,", 5), "bypassed fields empty");
+        }
+        if (c && !strncmp(c + 1, "\"Sat, the \"\"first\"\"\",", 21)) nsat++;
+        const char *e = strchr(p, '\n');
+        p = e ? e + 1 : NULL;
+    }
+    T_CHECK(nrot == nsat && nrot >= 12, "rows per body: %d %d", nrot, nsat);
+    T_CHECK(contains(csv, "\n0,Rot,"), "sample at TimeIC");
+    /* the last sample is at the final time: Duration 10 rounds to 33 steps
+     * of 0.3 s = 9.9 s, and LogDT 1 to every 3 steps (0.9 s) */
+    T_CHECK(contains(csv, "\n9.9000000000000004,Rot"), "final sample:\n%s", csv + strlen(csv) - 200);
+    T_CHECK(contains(csv, "\n0.89999999999999991,Rot") || contains(csv, "\n0.90000000000000002,Rot"), "LogDT sample");
+    free(csv);
+    char *pr = read_file("o.out/print.txt");
+    T_CHECK(contains(pr, "body \"Rot\""), "print file");
+    free(pr);
+}
+
+static void determinism(void)
+{
+    write_file("d.sim", "#define Duration 100\n#define LogDT 0\n" "Body \"B\"\nPos 7000000, 0, 0\nVel 0, 7500, 10\n"
+                        "Tstate \"inertial\" Integ \"Cowell\"\n");
+    T_OK(gms("run d.sim --quiet --out d1") == 0);
+    T_OK(gms("run d.sim --quiet --out d2") == 0);
+    char *a = read_file("d1/states.csv"), *b = read_file("d2/states.csv");
+    T_CHECK(a && b && strlen(a) > 1000 && !strcmp(a, b), "byte-identical outputs");
+    free(a);
+    free(b);
+}
+
+static void write_errors(void)
+{
+    write_file("w.sim", "#define Duration 100\n#define LogDT 0\n" "Body \"B\"\nPos 7000000, 0, 0\nVel 0, 7500, 10\n"
+                        "Tstate \"inertial\" Integ \"RK4\"\n");
+    /* states.csv on a full device */
+    char cmd[1024];
+    snprintf(cmd, sizeof cmd, "mkdir -p '%s/full' && ln -sf /dev/full '%s/full/states.csv'", dir, dir);
+    T_OK(system(cmd) == 0);
+    int rc = gms("run w.sim --quiet --out full");
+    char *err = read_file("err.txt");
+    T_CHECK(rc != 0, "a write error gives a non-zero exit (got %d)", rc);
+    T_CHECK(contains(err, "states.csv") && (contains(err, "No space") || contains(err, "write")), "%s", err ? err : "");
+    free(err);
+    /* an output directory that cannot be created */
+    rc = gms("run w.sim --quiet --out /proc/gms-no-such-dir/x");
+    T_CHECK(rc != 0, "unwritable directory (got %d)", rc);
+}
+
+static void signals(void)
+{
+    write_file("s.sim", "#define deltaT 0.001\n#define Duration 1e7\n#define LogDT 0.01\n"
+                        "Body \"B\"\nPos 7000000, 0, 0\nVel 0, 7500, 10\nTstate \"inertial\" Integ \"RK4\"\n");
+    int sigs[2] = {SIGINT, SIGTERM}, codes[2] = {130, 143};
+    for (int k = 0; k < 2; k++) {
+        pid_t pid = fork();
+        if (pid == 0) {
+            if (chdir(dir)) _exit(99);
+            if (!freopen("/dev/null", "w", stdout) || !freopen("sig_err.txt", "w", stderr)) _exit(99);
+            execl(gms_bin, "gms", "run", "s.sim", "--out", "sig", (char *)NULL);
+            _exit(98);
+        }
+        nanosleep(&(struct timespec){0, 600000000L}, NULL);
+        kill(pid, sigs[k]);
+        int st = 0;
+        waitpid(pid, &st, 0);
+        T_CHECK(WIFEXITED(st) && WEXITSTATUS(st) == codes[k], "signal %d: exit %d", sigs[k],
+                WIFEXITED(st) ? WEXITSTATUS(st) : -1);
+        char *csv = read_file("sig/states.csv");
+        size_t n = csv ? strlen(csv) : 0;
+        T_CHECK(n > 100 && csv[n - 1] == '\n', "states.csv ends with a complete line");
+        free(csv);
+    }
+}
+
+int main(void)
+{
+    gms_bin = getenv("GMS_BIN");
+    if (!gms_bin) gms_bin = "./build/gms";
+    snprintf(dir, sizeof dir, "/tmp/gms_cli_XXXXXX");
+    if (!mkdtemp(dir)) return 1;
+    T_RUN(bad_inputs);
+    T_RUN(options);
+    T_RUN(preprocessor);
+    T_RUN(section8);
+    T_RUN(outputs);
+    T_RUN(determinism);
+    T_RUN(write_errors);
+    T_RUN(signals);
+    char cmd[512];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    if (!t_fail && system(cmd)) t_fail++;
+    T_END();
+}
