@@ -21,7 +21,7 @@ TSUP  := $(filter-out $(TSRC),$(wildcard tests/*.c))
 TSOBJ := $(TSUP:%.c=$(BUILD)/%.o)
 
 .SECONDARY:
-.PHONY: all test check-test asan fuzz fuzz-run bench symbols clean
+.PHONY: deps all test check-test asan fuzz fuzz-run bench symbols clean
 all: $(BUILD)/gms
 
 $(BUILD)/%.o: %.c
@@ -58,9 +58,12 @@ $(BUILD)/tests/%: $(BUILD)/tests/%.o $(TSOBJ) $(LIB)
 
 # the README's test command: every unit and end-to-end test, then the same
 # suite under ASan+UBSan, then the exported-symbol check.
-test: check-test
+test: deps check-test
 	$(MAKE) asan
 	$(MAKE) symbols
+
+deps:
+	@sh tools/install-deps.sh
 
 check-test: $(BUILD)/gms $(TBIN)
 	sh tests/run.sh $(BUILD)
