@@ -21,7 +21,7 @@ TSUP  := $(filter-out $(TSRC),$(wildcard tests/*.c))
 TSOBJ := $(TSUP:%.c=$(BUILD)/%.o)
 
 .SECONDARY:
-.PHONY: deps all test check-test asan fuzz fuzz-run bench symbols clean
+.PHONY: fuzz-ci deps all test check-test asan fuzz fuzz-run bench symbols clean
 all: $(BUILD)/gms
 
 $(BUILD)/%.o: %.c
@@ -61,6 +61,7 @@ $(BUILD)/tests/%: $(BUILD)/tests/%.o $(TSOBJ) $(LIB)
 test: deps check-test
 	$(MAKE) asan
 	$(MAKE) symbols
+	$(MAKE) fuzz-ci
 
 deps:
 	@sh tools/install-deps.sh
@@ -84,12 +85,23 @@ $(BUILD)/bench/bench: $(BUILD)/bench/bench.o $(LIB)
 	$(CC) $(ALLCFLAGS) -o $@ $^ $(LDLIBS)
 
 fuzz:
-	$(MAKE) BUILD=build-fuzz CC=clang-14 \
-	  OPT="-O1 -g -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer" \
+	$(MAKE) BUILD=build-fuzz CC=$(CLANG) \
+	  OPT="-O1 -g -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" \
 	  build-fuzz/fuzz/fuzz_init
 
+# CI: replay the seed corpus and the regression inputs, then fuzz briefly
+FUZZ_SECONDS ?= 60
+fuzz-ci: fuzz
+	@mkdir -p build-fuzz/corpus
+	./build-fuzz/fuzz/fuzz_init -runs=0 fuzz/corpus fuzz/regress
+	@./build-fuzz/fuzz/fuzz_init -max_total_time=$(FUZZ_SECONDS) -max_len=8192 -rss_limit_mb=2048 \
+	  -timeout=10 -print_final_stats=1 -artifact_prefix=build-fuzz/ build-fuzz/corpus fuzz/corpus \
+	  >build-fuzz/fuzz.log 2>&1; rc=$$?; grep -E '^(Done|stat::)|ERROR|SUMMARY' build-fuzz/fuzz.log; \
+	  if [ $$rc -ne 0 ]; then tail -n 60 build-fuzz/fuzz.log; fi; exit $$rc
+
 $(BUILD)/fuzz/fuzz_init: $(BUILD)/fuzz/fuzz_init.o $(LIB)
-	$(CC) $(ALLCFLAGS) -fsanitize=fuzzer,address,undefined -o $@ $^ $(LDLIBS)
+	@echo "  LD  $@"
+	@$(CC) $(ALLCFLAGS) -fsanitize=fuzzer,address,undefined -o $@ $^ $(LDLIBS)
 
 clean:
 	rm -rf build build-asan build-bench build-fuzz
