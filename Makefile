@@ -21,7 +21,7 @@ TSUP  := $(filter-out $(TSRC),$(wildcard tests/*.c))
 TSOBJ := $(TSUP:%.c=$(BUILD)/%.o)
 
 .SECONDARY:
-.PHONY: fuzz-ci deps all test check-test asan fuzz fuzz-run bench symbols clean
+.PHONY: memcheck fuzz-ci deps all test check-test asan fuzz fuzz-run bench symbols clean
 all: $(BUILD)/gms
 
 $(BUILD)/%.o: %.c
@@ -61,7 +61,19 @@ $(BUILD)/tests/%: $(BUILD)/tests/%.o $(TSOBJ) $(LIB)
 test: deps check-test
 	$(MAKE) asan
 	$(MAKE) symbols
+	$(MAKE) memcheck
 	$(MAKE) fuzz-ci
+
+# valgrind memcheck on a short run of every example: no leaks, no invalid access
+memcheck: $(BUILD)/gms
+	@for f in examples/*.sim; do \
+	  case $$f in *_bodies.sim) continue;; esac; \
+	  d=$$(mktemp -d); \
+	  if valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite,indirect \
+	       ./$(BUILD)/gms run $$f --duration 20 --out $$d --quiet >$$d/log 2>&1; then \
+	    echo "memcheck: $$f clean"; rm -rf $$d; \
+	  else echo "memcheck: $$f FAILED"; cat $$d/log; rm -rf $$d; exit 1; fi; \
+	done
 
 deps:
 	@sh tools/install-deps.sh
@@ -77,8 +89,11 @@ asan:
 symbols: $(LIB)
 	sh tests/check_symbols.sh $(LIB)
 
+# -Wno-maybe-uninitialized: gcc 12 at -O3 reports false positives in
+# src/body/link.c (body_handles) and src/integ/integ.c (gms_integ_advance_);
+# bench/bench.c itself builds clean without it.
 bench: $(LIB)
-	$(MAKE) BUILD=build-bench OPT="-O3 -g" build-bench/bench/bench
+	$(MAKE) BUILD=build-bench OPT="-O3 -g -Wno-maybe-uninitialized" build-bench/bench/bench
 	./build-bench/bench/bench
 
 $(BUILD)/bench/bench: $(BUILD)/bench/bench.o $(LIB)

@@ -311,6 +311,28 @@ static void write_errors(void)
     T_CHECK(rc != 0, "unwritable directory (got %d)", rc);
 }
 
+/* a non-finite state is caught in the cycle it appears: exit 2, message
+ * with time, body and quantity; outputs complete to the last good cycle */
+static void faults(void)
+{
+    write_file("f.sim", "#define deltaT 1\n#define LogDT 0\nUnits \"SI\"\nGravity Degree 0\n"
+                        "Body \"Good\"\nPos 7000000, 0, 0\nVel 0, 7500, 0\nTstate \"inertial\" Integ \"RK4\"\n"
+                        "Body \"Falling\"\nPos 0, 0, 10\nVel 0, 0, -10\nTstate \"inertial\" Integ \"rectangular\"\n");
+    int rc = gms("run f.sim --out fo");
+    char *err = read_file("err.txt");
+    T_CHECK(rc == 2, "exit %d", rc);
+    T_CHECK(contains(err, "Falling") && contains(err, "non-finite") && contains(err, "t="), "%s", err ? err : "");
+    free(err);
+    char *csv = read_file("fo/states.csv");
+    size_t n = csv ? strlen(csv) : 0;
+    T_CHECK(n > 0 && csv[n - 1] == '\n', "complete last line");
+    T_CHECK(contains(csv, "\n1,Falling,") && contains(csv, "\n0,Good,"), "rows up to the last good cycle");
+    free(csv);
+    char *ev = read_file("fo/events.log");
+    T_CHECK(contains(ev, "run-time fault"), "fault in the event log");
+    free(ev);
+}
+
 static void signals(void)
 {
     write_file("s.sim", "#define deltaT 0.001\n#define Duration 1e7\n#define LogDT 0.01\n"
@@ -350,6 +372,7 @@ int main(void)
     T_RUN(outputs);
     T_RUN(determinism);
     T_RUN(write_errors);
+    T_RUN(faults);
     T_RUN(signals);
     char cmd[512];
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);

@@ -247,8 +247,3 @@ int main(int argc, char **argv)
     return code;
 }
 
-int gms_plot_main(const char *dir)
-{
-    fprintf(stderr, "gms plot %s: plotting is not part of this build yet\n", dir);
-    return 1;
-}
