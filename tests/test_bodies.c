@@ -380,10 +380,11 @@ static void attach_case(int method, int quat_m50)
     relative(sim, b[0], b[1], MRI, off0, R0);
     dist0 = vnorm(off0);
     double worst_off = 0, worst_R = 0, worst_P = 0, worst_L = 0, worst_d = 0;
+    int nbad = 0;
     for (int k = 0; k < 100; k++) {
-        T_OK(gms_sim_step(sim) == 0);
+        nbad += gms_sim_step(sim) != 0;
         gms_state st;
-        T_OK(gms_body_state(sim, b[1], &st) == 3 && gms_body_state(sim, b[0], &st) == 3);
+        nbad += gms_body_state(sim, b[1], &st) != 3 || gms_body_state(sim, b[0], &st) != 3;
         double off[3], R[9];
         relative(sim, b[0], b[1], MRI, off, R);
         worst_off = fmax(worst_off, vdist(off, off0));
@@ -393,6 +394,7 @@ static void attach_case(int method, int quat_m50)
         worst_P = fmax(worst_P, vdist(P, Pb) / vnorm(Pb));
         worst_L = fmax(worst_L, vdist(L, Lb) / vnorm(Lb));
     }
+    T_CHECK(nbad == 0, "%s: %s", mn, gms_sim_error(sim));
     /* the stack turned: a rigid motion, not a standstill */
     gms_state s0;
     gms_body_state(sim, b[0], &s0);
@@ -424,11 +426,12 @@ static void attach_case(int method, int quat_m50)
      * module leaves with the rigid-motion velocity it had */
     worst_P = worst_L = 0;
     for (int k = 0; k < 100; k++) {
-        T_OK(gms_sim_step(sim) == 0);
+        nbad += gms_sim_step(sim) != 0;
         momenta(sim, b, ic, 2, MRI, P, L, &E);
         worst_P = fmax(worst_P, vdist(P, Pb) / vnorm(Pb));
         worst_L = fmax(worst_L, vdist(L, Lb) / vnorm(Lb));
     }
+    T_CHECK(nbad == 0, "%s: %s", mn, gms_sim_error(sim));
     gms_state st1;
     gms_body_state(sim, b[1], &st1);
     double expect[3];
@@ -447,6 +450,90 @@ static void test_attach_detach(void)
     attach_case(GMS_INTEG_RK4, 0);
     attach_case(GMS_INTEG_COWELL, 0);
     attach_case(GMS_INTEG_RK4, 1);
+}
+
+/* A force on a member of a docked stack drives the whole stack: the total
+ * linear momentum changes by F t, the angular momentum about the system CG
+ * by the integral of (r_member - r_cg) x F, and the stack stays rigid.  The
+ * force is constant in inertial axes and acts at the module's CG. */
+static void attached_force_case(int method)
+{
+    const char *mn = gms_integ_name(method);
+    const double h = 0.01;
+    enum { N = 200 };
+    gms_sim *sim = gms_sim_create();
+    T_OK(gms_gravity_set(sim, 0, 0, 1, 1) == 0);
+    T_OK(gms_sim_set_time(sim, 0.0, h) == 0);
+    const rigid_ic ic[2] = {
+        {"vehicle", 10, {2, 3, 4}, {0, 0, 0}, {1, 0, 0}, {0.1, 0.2, 0.3}, {0.1, 0.2, 0.3}},
+        {"module", 5, {1, 1.5, 2}, {3, 1, 0.5}, {-0.5, 0.2, 0.1}, {0, -0.3, 0.1}, {-0.5, 0.4, 1.0}},
+    };
+    const double MRI[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    int b[2];
+    for (int k = 0; k < 2; k++) T_OK((b[k] = add_rigid(sim, &ic[k], method, GMS_FRAME_INERTIAL)) >= 0);
+    char fn[64];
+    snprintf(fn, sizeof fn, "%s axes", ic[1].name);
+    int fr = gms_body_set_fvect(sim, b[1], "module forces", gms_frame_find(sim, fn));
+    int fc = gms_comp_alloc(sim, GMS_COMP_FORCE, "push", GMS_FRAME_INERTIAL);
+    T_OK(fr >= 0 && fc >= 0 && gms_comp_link(sim, fr, fc) == 0);
+    T_OK(gms_sim_link(sim) == 0);
+    T_OK(run_steps(sim, 10) == 0);
+    T_OK(gms_body_attach(sim, b[1], b[0]) == 0);
+    const double F[3] = {0.3, -0.2, 0.5};
+    T_OK(gms_comp_set_vector(sim, fc, F, NULL) == 0);
+    double P0[3], L0[3], E, P[3], L[3];
+    momenta(sim, b, ic, 2, MRI, P0, L0, &E);
+    double off0[3], R0[9];
+    relative(sim, b[0], b[1], MRI, off0, R0);
+    /* torque about the system CG at each step, for Simpson's rule */
+    double tq[N + 1][3];
+    double worst_off = 0;
+    int nbad = 0;
+    for (long k = 0; k <= N; k++) {
+        gms_state s0, s1;
+        gms_body_state(sim, b[0], &s0);
+        gms_body_state(sim, b[1], &s1);
+        double arm[3];
+        for (int i = 0; i < 3; i++) {
+            double rc = (ic[0].m * s0.r[i] + ic[1].m * s1.r[i]) / (ic[0].m + ic[1].m);
+            arm[i] = s1.r[i] - rc;
+        }
+        vcross(tq[k], arm, F);
+        double off[3], R[9];
+        relative(sim, b[0], b[1], MRI, off, R);
+        worst_off = fmax(worst_off, vdist(off, off0) + max_diff(R, R0, 9));
+        if (k < N) nbad += gms_sim_step(sim) != 0;
+    }
+    T_CHECK(nbad == 0, "%s: %s", mn, gms_sim_error(sim));
+    momenta(sim, b, ic, 2, MRI, P, L, &E);
+    double dL[3];
+    for (int i = 0; i < 3; i++) {
+        double acc = tq[0][i] + tq[N][i];
+        for (long k = 1; k < N; k++) acc += (k % 2 ? 4 : 2) * tq[k][i];
+        dL[i] = acc * h / 3;
+    }
+    double eP = 0, eL = 0;
+    for (int i = 0; i < 3; i++) {
+        eP = fmax(eP, fabs(P[i] - P0[i] - F[i] * N * h));
+        eL = fmax(eL, fabs(L[i] - L0[i] - dL[i]));
+    }
+    printf("force on a docked module %-6s: |P - P0 - F t| = %.3g, |L - L0 - int r x F| = %.3g (|dL| %.3g), rigid %.3g\n",
+           mn, eP, eL, vnorm(dL), worst_off);
+    T_CHECK(eP < 1e-12, "%s: momentum change vs F t: %.3g", mn, eP);
+    /* RK4 follows the torque integral to ~1e-13.  The multistep methods
+     * apply component forces and moments as constant over a step (their
+     * step average), and the arm turns with the stack within the step:
+     * second order on that part, 1.5e-7 relative here, 4x less at h/2 */
+    const double tolL = method == GMS_INTEG_COWELL ? 5e-7 : 1e-11;
+    T_CHECK(eL < tolL * vnorm(dL), "%s: angular momentum change vs torque integral: %.3g", mn, eL);
+    T_CHECK(worst_off < 1e-12, "%s: the stack deformed by %.3g", mn, worst_off);
+    gms_sim_destroy(sim);
+}
+
+static void test_attached_force(void)
+{
+    attached_force_case(GMS_INTEG_RK4);
+    attached_force_case(GMS_INTEG_COWELL);
 }
 
 /* A massless point target (translational state only) attached to a massive
@@ -479,12 +566,13 @@ static void test_massless_target(void)
     for (int i = 0; i < 3; i++) d[i] = st.r[i] - sv.r[i];
     mvec(off0, M, d);
     double worst_off = 0, worst_v = 0, worst_twin = 0;
+    int nbad = 0;
     for (int k = 0; k < 500; k++) {
-        T_OK(gms_sim_step(sim) == 0);
+        nbad += gms_sim_step(sim) != 0;
         gms_state sw;
         gms_body_state(sim, V, &sv);
         gms_body_state(sim, W, &sw);
-        T_OK(gms_body_state(sim, T, &st) == 1);
+        nbad += gms_body_state(sim, T, &st) != 1;
         q_matrix(M, sv.q);
         double off[3], wI[3], wxd[3];
         for (int i = 0; i < 3; i++) d[i] = st.r[i] - sv.r[i];
@@ -498,6 +586,7 @@ static void test_massless_target(void)
         worst_twin = fmax(worst_twin, vdist(sv.r, sw.r) + vdist(sv.v, sw.v) + max_diff(sv.q, sw.q, 4) +
                                           max_diff(sv.w, sw.w, 3));
     }
+    T_CHECK(nbad == 0, "%s", gms_sim_error(sim));
     printf("massless target: offset in vehicle axes changes %.3g, velocity vs rigid motion %.3g, vehicle vs free "
            "twin %.3g\n",
            worst_off, worst_v, worst_twin);
@@ -520,6 +609,7 @@ int main(void)
     T_RUN(test_tree);
     T_RUN(test_propagation_order);
     T_RUN(test_attach_detach);
+    T_RUN(test_attached_force);
     T_RUN(test_massless_target);
     T_END();
 }

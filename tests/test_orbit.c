@@ -229,8 +229,9 @@ static void test_invariants_2body(void)
         int b = add_orbiter(sim, "sat", methods[i], r0, v0, 0);
         T_OK(b >= 0 && gms_sim_link(sim) == 0);
         double dE = 0, dh = 0;
+        int nbad = 0;
         for (int k = 0; k < 20; k++) {   /* 20 x 500 steps: t = 10, > 1 period */
-            T_OK(run_steps(sim, 500) == 0);
+            nbad += run_steps(sim, 500) != 0;
             gms_state st;
             gms_body_state(sim, b, &st);
             double h[3];
@@ -238,6 +239,7 @@ static void test_invariants_2body(void)
             dE = fmax(dE, fabs(cf_energy_2body(1.0, st.r, st.v) - E0) / fabs(E0));
             dh = fmax(dh, vdist(h, h0) / vnorm(h0));
         }
+        T_CHECK(nbad == 0, "%s", gms_sim_error(sim));
         printf("invariants %-6s h=1e-3 t=10: max |dE/E| = %.3g, max |dh|/h = %.3g\n", gms_integ_name(methods[i]), dE,
                dh);
         T_CHECK(dE < 1e-11, "%s: energy drift %.3g", gms_integ_name(methods[i]), dE);
@@ -270,14 +272,16 @@ static void test_invariants_j2(void)
         int b = add_orbiter(sim, "sat", methods[i], r0, v0, 0);
         T_OK(b >= 0 && gms_sim_link(sim) == 0);
         double dE = 0, dhz = 0, dEp = 0;
+        int nbad = 0;
         for (int k = 0; k < 60; k++) {   /* 60 x 100 x 2 s = 12000 s, ~1.8 orbits */
-            T_OK(run_steps(sim, 100) == 0);
+            nbad += run_steps(sim, 100) != 0;
             gms_state st;
             gms_body_state(sim, b, &st);
             dE = fmax(dE, fabs(cf_energy_j2(mu, J2, R, st.r, st.v) - E0) / fabs(E0));
             dhz = fmax(dhz, fabs(st.r[0] * st.v[1] - st.r[1] * st.v[0] - hz0) / fabs(hz0));
             dEp = fmax(dEp, fabs(cf_energy_2body(mu, st.r, st.v) - Ep0) / fabs(Ep0));
         }
+        T_CHECK(nbad == 0, "%s", gms_sim_error(sim));
         printf("J2 %-6s h=2 s, 12000 s: max |dE_J2/E| = %.3g, |dh_z/h_z| = %.3g; point-mass energy varies %.3g\n",
                gms_integ_name(methods[i]), dE, dhz, dEp);
         T_CHECK(dE < 1e-10, "%s: J2 energy drift %.3g", gms_integ_name(methods[i]), dE);
@@ -286,6 +290,66 @@ static void test_invariants_j2(void)
                 dEp);
         gms_sim_destroy(sim);
     }
+}
+
+/* Gravity through a tilted, spinning "geographic" frame (a massless Earth
+ * body with Rstate "geographic", as in section 8): the acceleration is
+ * computed in geographic axes from the converted position and converted
+ * back.  The zonal field is axisymmetric about the Earth's pole, so the
+ * energy with the J2 potential at the geographic position and the angular
+ * momentum along the (inertially fixed) pole are conserved; a transposed
+ * conversion would break both. */
+static void test_gravity_tilted_earth(void)
+{
+    const double mu = 3.986004418e14, R = 6378137.0, J2 = 1.08262668e-3;
+    gms_sim *sim = new_sim(2, mu, R, 2.0);
+    T_OK(gms_gravity_set_zonal(sim, 2, J2) == 0);
+    int earth = gms_body_add(sim, "Earth", GMS_ROOT);
+    const double wE[3] = {0, 0, 7.2921151467e-5 * 10};   /* ten times the Earth rate */
+    const double tilt[3] = {0.4, 0.5, 0.2};
+    gms_euler_seq seq;
+    gms_euler_parse(&seq, "Yaw-Pitch-Roll");
+    T_OK(gms_body_set_rstate(sim, earth, GMS_FRAME_GEOGRAPHIC, GMS_INTEG_RK4) == 0);
+    T_OK(gms_body_set_quat(sim, earth, GMS_FRAME_INERTIAL, GMS_INTEG_RK4) == 0);
+    T_OK(gms_body_set_angvel(sim, earth, wE) == 0 && gms_body_set_euler(sim, earth, &seq, tilt) == 0);
+    const double r0[3] = {R + 700e3, 0, 0}, v0[3] = {0, 7.9e3 * cos(0.3), 7.9e3 * sin(0.3)};
+    int b = add_orbiter(sim, "sat", GMS_INTEG_RK4, r0, v0, 0);
+    T_OK(b >= 0 && gms_sim_link(sim) == 0);
+    gms_state se, st;
+    gms_body_state(sim, earth, &se);
+    double M[9], pole[3], rg[3];
+    gms_q_to_m3(M, se.q);
+    gms_m3_tvec(pole, M, (const double[3]){0, 0, 1});   /* the pole in inertial axes */
+    gms_m3_vec(rg, M, r0);
+    const double E0 = cf_energy_j2(mu, J2, R, rg, v0);
+    double h0[3];
+    cf_angmom(r0, v0, h0);
+    const double hp0 = vdot(h0, pole);
+    double dE = 0, dhp = 0, dhz = 0, dp = 0;
+    int nbad = 0;
+    for (int k = 0; k < 60; k++) {
+        nbad += run_steps(sim, 100) != 0;
+        gms_body_state(sim, earth, &se);
+        gms_body_state(sim, b, &st);
+        gms_q_to_m3(M, se.q);
+        double p[3], h[3];
+        gms_m3_tvec(p, M, (const double[3]){0, 0, 1});
+        dp = fmax(dp, vdist(p, pole));
+        gms_m3_vec(rg, M, st.r);
+        cf_angmom(st.r, st.v, h);
+        dE = fmax(dE, fabs(cf_energy_j2(mu, J2, R, rg, st.v) - E0) / fabs(E0));
+        dhp = fmax(dhp, fabs(vdot(h, pole) - hp0) / vnorm(h0));
+        dhz = fmax(dhz, fabs(h[2] - h0[2]) / vnorm(h0));
+    }
+    T_CHECK(nbad == 0, "%s", gms_sim_error(sim));
+    printf("J2, tilted spinning Earth: |dE_J2/E| = %.3g, |dh.pole|/h = %.3g (h_z inertial varies %.3g), pole moved "
+           "%.3g\n",
+           dE, dhp, dhz, dp);
+    T_CHECK(dp < 1e-12, "the pole moved by %.3g", dp);
+    T_CHECK(dE < 1e-10, "energy with J2 through the geographic frame drifts %.3g", dE);
+    T_CHECK(dhp < 1e-10, "polar angular momentum drifts %.3g", dhp);
+    T_CHECK(dhz > 1e-5, "inertial h_z should vary with a tilted pole (%.3g)", dhz);
+    gms_sim_destroy(sim);
 }
 
 /* Switching methods between steps: no restart, no jump.  RK4 for 100 steps,
@@ -305,6 +369,7 @@ static void test_method_switch(void)
         double max_jump = 0, err_cowell = 0, err_rk4 = 0, err_trap = 0;
         double prev_r[3], prev_ref[3];
         gms_state st, sr;
+        int nbad = 0;
         for (long k = 0; k < N; k++) {
             if (k == 100) {
                 T_OK(gms_body_set_methods(sim, b, GMS_INTEG_COWELL, GMS_INTEG_COWELL, GMS_INTEG_COWELL) == 0);
@@ -317,7 +382,7 @@ static void test_method_switch(void)
             gms_body_state(sim, ref, &sr);
             memcpy(prev_r, st.r, sizeof prev_r);
             memcpy(prev_ref, sr.r, sizeof prev_ref);
-            T_OK(gms_sim_step(sim) == 0);
+            nbad += gms_sim_step(sim) != 0;
             gms_body_state(sim, b, &st);
             gms_body_state(sim, ref, &sr);
             double rk[3], vk[3];
@@ -344,6 +409,7 @@ static void test_method_switch(void)
                 err_trap = vdist(rt, rf);
             }
         }
+        T_CHECK(nbad == 0, "%s", gms_sim_error(sim));
         double rf[3], vf[3];
         cf_kepler_propagate(1.0, r0, v0, 2.0, rf, vf);
         double err_end = vdist(st.r, rf);
@@ -591,6 +657,134 @@ static void test_gravity_gradient(void)
     gms_sim_destroy(sim);
 }
 
+/* Component forces (summed into the Fvect chain) under every method.
+ * (a) a constant force in inertial axes on a body in the e = 0.5 orbit: the
+ *     multistep methods apply component forces as constant over a step
+ *     (impulse-exact), which is exact here, so Cowell keeps its order;
+ * (b) a body-fixed force on a spinning body in free space: its inertial
+ *     direction turns within a step, and the per-step average costs the
+ *     multistep method its order on that part (second order), while the
+ *     one-step methods keep theirs.  Orders against a fine RK4 run. */
+static int forced_run(int method, int spinning, long N, double r[3], double v[3])
+{
+    const double T = 2.0;
+    gms_sim *sim = gms_sim_create();
+    int rc = -1;
+    if (spinning) gms_gravity_set(sim, 0, 0, 1.0, 1.0);
+    else gms_gravity_set(sim, 1, 0, 1.0, 1.0);
+    gms_sim_set_time(sim, 0.0, T / (double)N);
+    const double r0[3] = {0.5, 0, 0}, v0[3] = {0, sqrt(3.0), 0};
+    int b = gms_body_add(sim, "thrusting", GMS_ROOT);
+    int f = gms_frame_add(sim, "thrusting body");
+    if (b < 0 || f < 0 || gms_body_set_tstate(sim, b, GMS_FRAME_INERTIAL, method) ||
+        gms_body_set_pos(sim, b, r0) || gms_body_set_vel(sim, b, v0))
+        goto out;
+    if (spinning) {
+        const double w0[3] = {0.9, 0.3, 3.0};
+        if (gms_body_set_rstate(sim, b, f, method) || gms_body_set_quat(sim, b, GMS_FRAME_INERTIAL, method) ||
+            gms_body_set_angvel(sim, b, w0))
+            goto out;
+    }
+    int cf = spinning ? f : GMS_FRAME_INERTIAL;
+    int root = gms_body_set_mprop(sim, b, "mass", spinning ? f : GMS_FRAME_INERTIAL);
+    int c = gms_comp_alloc(sim, GMS_COMP_MASS, "structure", spinning ? f : GMS_FRAME_INERTIAL);
+    const double J[6] = {1, 2, 3, 0, 0, 0};
+    if (root < 0 || c < 0 || gms_comp_set_mass(sim, c, 2.0, NULL, -1, J) || gms_comp_link(sim, root, c)) goto out;
+    int fr = gms_body_set_fvect(sim, b, "forces", cf);
+    int fc = gms_comp_alloc(sim, GMS_COMP_FORCE, "thrust", cf);
+    const double F[3] = {0.1, 0.2, 0.04};
+    if (fr < 0 || fc < 0 || gms_comp_set_vector(sim, fc, F, NULL) || gms_comp_link(sim, fr, fc)) goto out;
+    if (gms_sim_link(sim) || run_steps(sim, N)) goto out;
+    gms_state st;
+    gms_body_state(sim, b, &st);
+    memcpy(r, st.r, sizeof st.r);
+    memcpy(v, st.v, sizeof st.v);
+    rc = 0;
+out:
+    if (rc) fprintf(stderr, "forced_run: %s\n", gms_sim_error(sim));
+    gms_sim_destroy(sim);
+    return rc;
+}
+
+static void test_component_forces(void)
+{
+    const int N[5] = {100, 200, 400, 800, 1600};
+    for (int spinning = 0; spinning < 2; spinning++) {
+        double rref[3], vref[3];
+        T_OK(forced_run(GMS_INTEG_RK4, spinning, 12800, rref, vref) == 0);
+        for (int m = 0; m < GMS_INTEG_COUNT; m++) {
+            double err[5], ef[5];
+            int Nf[5], nf = 0;
+            for (int i = 0; i < 5; i++) {
+                double r[3], v[3];
+                T_OK(forced_run(m, spinning, N[i], r, v) == 0);
+                err[i] = vdist(r, rref);
+                /* above round-off: ~1e-12 for Cowell in the orbit, ~1e-14
+                 * for the others and in free space */
+                if (err[i] > (spinning ? 1e-12 : 1e-11)) {
+                    Nf[nf] = N[i];
+                    ef[nf++] = err[i];
+                }
+            }
+            double p = fit_order(Nf, ef, nf);
+            printf("component force %s %-11s: err = %.3g %.3g %.3g %.3g %.3g, order %.3f\n",
+                   spinning ? "body-fixed, spinning" : "inertial, in orbit  ", gms_integ_name(m), err[0], err[1],
+                   err[2], err[3], err[4], p);
+            double lo = m == GMS_INTEG_RECTANGULAR ? 0.85 : m == GMS_INTEG_TRAPEZOIDAL ? 1.85 : 3.7;
+            if (m == GMS_INTEG_COWELL && spinning) lo = 1.85;
+            T_CHECK(nf >= 3 && p >= lo, "%s %s: observed order %.3f (%d points)", spinning ? "body-fixed" : "inertial",
+                    gms_integ_name(m), p, nf);
+            T_CHECK(err[4] < 0.1 * err[0] || err[4] < 1e-11, "%s: no convergence", gms_integ_name(m));
+        }
+    }
+}
+
+/* A body whose mass is zero moves as a particle (gravity only, its force
+ * components ignored); when a component gains mass at run time the forces
+ * act from the next step on, for the one-step and the multistep methods
+ * alike (RK4 and Cowell agree to their truncation error, both before and
+ * after). */
+static void test_mass_at_run_time(void)
+{
+    const double r0[3] = {0.5, 0, 0}, v0[3] = {0, sqrt(3.0), 0};
+    const double h = 0.005;
+    const double F[3] = {0.2, -0.4, 0.1};
+    gms_state st[2];
+    double dv_force = 0;
+    for (int m = 0; m < 2; m++) {
+        int method = m ? GMS_INTEG_COWELL : GMS_INTEG_RK4;
+        gms_sim *sim = new_sim(0, 1.0, 1.0, h);
+        int b = add_orbiter(sim, "tank", method, r0, v0, 0);
+        int root = gms_body_set_mprop(sim, b, "mass", GMS_FRAME_INERTIAL);
+        int c = gms_comp_alloc(sim, GMS_COMP_MASS, "propellant", GMS_FRAME_INERTIAL);
+        const double J[6] = {1, 1, 1, 0, 0, 0};
+        T_OK(root >= 0 && c >= 0 && gms_comp_set_mass(sim, c, 0.0, NULL, -1, J) == 0);
+        T_OK(gms_comp_link(sim, root, c) == 0);
+        int fr = gms_body_set_fvect(sim, b, "forces", GMS_FRAME_INERTIAL);
+        int fc = gms_comp_alloc(sim, GMS_COMP_FORCE, "thrust", GMS_FRAME_INERTIAL);
+        T_OK(fr >= 0 && fc >= 0 && gms_comp_set_vector(sim, fc, F, NULL) == 0 && gms_comp_link(sim, fr, fc) == 0);
+        T_OK(gms_sim_link(sim) == 0);
+        T_OK(run_steps(sim, 100) == 0);
+        gms_body_state(sim, b, &st[m]);
+        double rk[3], vk[3];
+        cf_kepler_propagate(1.0, r0, v0, 100 * h, rk, vk);
+        T_CHECK(vdist(st[m].r, rk) < 1e-9, "%s: massless phase off Kepler by %.3g", gms_integ_name(method),
+                vdist(st[m].r, rk));
+        T_OK(gms_comp_set_mass(sim, c, 2.0, NULL, -1, J) == 0);
+        T_OK(run_steps(sim, 200) == 0);
+        gms_body_state(sim, b, &st[m]);
+        /* the force made a difference of the order of F/m t */
+        cf_kepler_propagate(1.0, r0, v0, 300 * h, rk, vk);
+        dv_force = vdist(st[m].v, vk);
+        gms_sim_destroy(sim);
+    }
+    printf("mass at run time: RK4 vs Cowell after the force switched on: |dr| = %.3g, |dv| = %.3g (force effect %.3g)\n",
+           vdist(st[0].r, st[1].r), vdist(st[0].v, st[1].v), dv_force);
+    T_CHECK(dv_force > 0.05, "the force did not act: %.3g", dv_force);
+    T_CHECK(vdist(st[0].r, st[1].r) < 1e-8 && vdist(st[0].v, st[1].v) < 1e-8, "RK4 and Cowell differ by %.3g, %.3g",
+            vdist(st[0].r, st[1].r), vdist(st[0].v, st[1].v));
+}
+
 /* gravity switched off: a body moves in a straight line */
 static void test_gravity_off(void)
 {
@@ -618,10 +812,13 @@ int main(void)
     T_RUN(test_convergence_orders);
     T_RUN(test_invariants_2body);
     T_RUN(test_invariants_j2);
+    T_RUN(test_gravity_tilted_earth);
     T_RUN(test_method_switch);
     T_RUN(test_paper_start);
     T_RUN(test_clohessy_wiltshire);
     T_RUN(test_gravity_gradient);
     T_RUN(test_gravity_off);
+    T_RUN(test_component_forces);
+    T_RUN(test_mass_at_run_time);
     T_END();
 }

@@ -175,9 +175,10 @@ static void torque_free_case(const double w0[3], int method, double h, long N, i
     invariants(&st, I, H0, &E0);
     double ew = 0, eH = 0, eE = 0;
     const long chunk = N / 40 > 0 ? N / 40 : 1;
+    int nbad = 0;
     for (long k = chunk; k <= N; k += chunk) {
-        T_OK(run_steps(sim, chunk) == 0);
-        T_OK(gms_body_state(sim, b, &st) == 2);
+        nbad += run_steps(sim, chunk) != 0;
+        nbad += gms_body_state(sim, b, &st) != 2;
         double w[3], H[3], E;
         cf_torque_free_omega(&tf, (double)k * h, w);
         ew = fmax(ew, vdist(st.w, w));
@@ -185,6 +186,7 @@ static void torque_free_case(const double w0[3], int method, double h, long N, i
         eH = fmax(eH, vdist(H, H0) / vnorm(H0));
         eE = fmax(eE, fabs(E - E0) / E0);
     }
+    T_CHECK(nbad == 0, "%s", gms_sim_error(sim));
     printf("torque-free %s %s h=%g: max |w - w_cf| = %.3g, |dH_I|/H = %.3g, |dE|/E = %.3g\n", label,
            gms_integ_name(method), h, ew, eH, eE);
     T_CHECK(ew < tol_w, "%s: omega error %.3g", label, ew);
@@ -224,7 +226,6 @@ static void test_torque_free_published(void)
         gms_body_state(sim, b, &st);
         T_CHECK(vdist(st.w, w0) < 1e-10, "%s: w(period) = (%.12f, %.12f, %.12f)", gms_integ_name(methods[i]), st.w[0],
                 st.w[1], st.w[2]);
-        /* half a period: omega_2 and omega_1 change sign, omega_3 does not */
         gms_sim_destroy(sim);
     }
 }
@@ -300,6 +301,62 @@ static void test_rotation_orders(void)
         T_CHECK(pw >= lo[m] && pw <= hi[m], "%s: omega order %.3f", gms_integ_name(methods[m]), pw);
         T_CHECK(pq >= lo[m] && pq <= hi[m], "%s: quaternion order %.3f", gms_integ_name(methods[m]), pq);
     }
+}
+
+/* Switching the rotational methods between steps: RK4 -> Cowell (rate and
+ * quaternion) -> trapezoidal, against the closed form and an RK4 run. */
+static void test_rotation_switch(void)
+{
+    const double I[3] = {1, 2, 3}, w0[3] = {1, 0.2, 2};
+    const double h = 0.01;
+    cf_torque_free tf;
+    T_OK(cf_torque_free_init(&tf, I, w0) == 0);
+    int b, r;
+    gms_sim *sim = rigid_sim(h, GMS_INTEG_RK4, GMS_INTEG_RK4, I, w0, &b);
+    gms_sim *ref = rigid_sim(h, GMS_INTEG_RK4, GMS_INTEG_RK4, I, w0, &r);
+    T_OK(sim != NULL && ref != NULL);
+    if (!sim || !ref) return;
+    double e_rk4 = 0, e_cow = 0, e_trap = 0, dq_cow = 0, jump = 0;
+    gms_state prev, prev_ref;
+    int nbad = 0;
+    for (int k = 0; k < 600; k++) {
+        if (k == 100) T_OK(gms_body_set_methods(sim, b, -1, GMS_INTEG_COWELL, GMS_INTEG_COWELL) == 0);
+        if (k == 300) T_OK(gms_body_set_methods(sim, b, -1, GMS_INTEG_TRAPEZOIDAL, GMS_INTEG_TRAPEZOIDAL) == 0);
+        gms_body_state(sim, b, &prev);
+        gms_body_state(ref, r, &prev_ref);
+        nbad += gms_sim_step(sim) != 0 || gms_sim_step(ref) != 0;
+        gms_state st, sr;
+        gms_body_state(sim, b, &st);
+        gms_body_state(ref, r, &sr);
+        double w[3];
+        cf_torque_free_omega(&tf, (k + 1) * h, w);
+        double e = vdist(st.w, w);
+        if (k < 100) e_rk4 = fmax(e_rk4, e);
+        else if (k < 300) {
+            e_cow = fmax(e_cow, e);
+            dq_cow = fmax(dq_cow, q_dist(st.q, sr.q));
+            /* the increments differ only by the methods' local errors */
+            double d1[3], d2[3];
+            for (int i = 0; i < 3; i++) {
+                d1[i] = st.w[i] - prev.w[i];
+                d2[i] = sr.w[i] - prev_ref.w[i];
+            }
+            jump = fmax(jump, vdist(d1, d2));
+        } else e_trap = fmax(e_trap, e);
+    }
+    T_CHECK(nbad == 0, "%s", gms_sim_error(sim));
+    printf("rotation switch: |dw| RK4 phase %.3g, Cowell phase %.3g (|q - q_RK4| %.3g, step difference %.3g), "
+           "trapezoidal phase %.3g\n",
+           e_rk4, e_cow, dq_cow, jump, e_trap);
+    /* Cowell after RK4: no restart, no transient; at h = 0.01 Cowell is
+     * more accurate than RK4, so the error stays at the RK4 phase's level */
+    T_CHECK(e_cow < 3 * e_rk4 + 1e-12, "Cowell phase error %.3g vs RK4 phase %.3g", e_cow, e_rk4);
+    T_CHECK(dq_cow < 1e-8, "attitude differs from the RK4 run by %.3g", dq_cow);
+    T_CHECK(jump < 1e-9, "jump at the switch: %.3g", jump);
+    /* trapezoidal: second order, ~1e-4 at h = 0.01 over 3 s */
+    T_CHECK(e_trap > 1e-7 && e_trap < 1e-3, "trapezoidal phase error %.3g", e_trap);
+    gms_sim_destroy(sim);
+    gms_sim_destroy(ref);
 }
 
 /* ======================================================================== */
@@ -647,15 +704,70 @@ static void test_cg_transform(void)
     gms_sim_destroy(sim);
 }
 
+/* Inertia of a component given in its own axes is rotated into the
+ * summation axes (M J M^T) and moved to the total CG (parallel axes), and
+ * Euler's equations use it: a moment about body z from rest gives
+ * wd = J^-1 M exactly after one rectangular step. */
+static void test_inertia_rotation(void)
+{
+    const double h = 1e-3;
+    gms_sim *sim = gms_sim_create();
+    T_OK(gms_gravity_set(sim, 0, 0, 1.0, 1.0) == 0);
+    T_OK(gms_sim_set_time(sim, 0.0, h) == 0);
+    int fb = gms_frame_add(sim, "body"), fs = gms_frame_add(sim, "payload");
+    int x = gms_xform_declare(sim, "[B:P]", fb, fs);
+    double Mbp[9], A[9];
+    rot(Mbp, 3, 0.3);
+    rot(A, 1, -0.7);
+    mmul(Mbp, A, Mbp);
+    T_OK(gms_xform_set_constant(sim, x, Mbp, NULL) == 0);
+    int b = gms_body_add(sim, "vehicle", GMS_ROOT);
+    T_OK(gms_body_set_rstate(sim, b, fb, GMS_INTEG_RECTANGULAR) == 0);
+    int mp = gms_body_set_mprop(sim, b, "mass", fb);
+    int c1 = gms_comp_alloc(sim, GMS_COMP_MASS, "core", fb);
+    int c2 = gms_comp_alloc(sim, GMS_COMP_MASS, "payload", fs);
+    const double J1[6] = {4, 5, 6, 0, 0, 0}, J2[6] = {1, 2, 2.5, 0.1, -0.2, 0.3};
+    const double p1[3] = {0, 0, 0}, p2[3] = {0, 0, 0};
+    T_OK(gms_comp_set_mass(sim, c1, 3.0, p1, fb, J1) == 0 && gms_comp_link(sim, mp, c1) == 0);
+    T_OK(gms_comp_set_mass(sim, c2, 1.0, p2, fb, J2) == 0 && gms_comp_link(sim, mp, c2) == 0);
+    int mr = gms_body_set_mvect(sim, b, "moments", fb);
+    int mc = gms_comp_alloc(sim, GMS_COMP_MOMENT, "torquer", fb);
+    const double Mo[3] = {0.2, -0.1, 1.0};
+    T_OK(gms_comp_set_vector(sim, mc, Mo, NULL) == 0 && gms_comp_link(sim, mr, mc) == 0);
+    T_OK(gms_sim_link(sim) == 0);
+    /* expected: J1 + M J2 M^T (both CGs at the origin) */
+    double J2f[9] = {J2[0], J2[3], J2[5], J2[3], J2[1], J2[4], J2[5], J2[4], J2[2]}, T9[9], Mt[9], Je[9];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) Mt[3 * i + j] = Mbp[3 * j + i];
+    mmul(T9, Mbp, J2f);
+    mmul(Je, T9, Mt);
+    Je[0] += J1[0];
+    Je[4] += J1[1];
+    Je[8] += J1[2];
+    double m, cg[3], J[9];
+    T_OK(gms_body_mass(sim, b, &m, cg, J) == 0);
+    T_CHECK(max_diff(J, Je, 9) < 1e-14, "summed inertia differs from J1 + M J2 M^T by %.3g", max_diff(J, Je, 9));
+    T_OK(gms_sim_step(sim) == 0);
+    gms_state st;
+    gms_body_state(sim, b, &st);
+    /* J w1 = h M */
+    double Jw[3];
+    for (int i = 0; i < 3; i++) Jw[i] = Je[3 * i] * st.w[0] + Je[3 * i + 1] * st.w[1] + Je[3 * i + 2] * st.w[2];
+    for (int i = 0; i < 3; i++) T_NEAR(Jw[i], h * Mo[i], 1e-16);
+    gms_sim_destroy(sim);
+}
+
 int main(void)
 {
     T_RUN(test_torque_free_published);
     T_RUN(test_torque_free_regimes);
     T_RUN(test_rotation_orders);
+    T_RUN(test_rotation_switch);
     T_RUN(test_euler_init);
     T_RUN(test_massless);
     T_RUN(test_bypassed);
     T_RUN(test_force_moment);
     T_RUN(test_cg_transform);
+    T_RUN(test_inertia_rotation);
     T_END();
 }

@@ -220,7 +220,7 @@ static void test_constant(void)
         worst = fmax(worst, max_diff(pv, ra, 3) / (1 + vnorm(ra)));
     }
     T_CHECK(worst < 1e-15, "constant transform on points and vectors: %.3g", worst);
-    /* B's origin is at -M d... and A's origin maps to zero */
+    /* d is A's origin in B coordinates: it maps to A's zero */
     double o[3];
     gms_xf_point(&v, d, o);
     T_CHECK(vnorm(o) < 1e-15, "A's origin maps to (%g, %g, %g)", o[0], o[1], o[2]);
@@ -494,12 +494,14 @@ static void test_attitude_refresh(void)
     double worst = 0, worst_x = 0, change = 0;
     gms_xf prev;
     T_OK(eval_copy(sim, xni, gms_sim_time(sim), &prev) == 0);
+    int nbad = 0;
+    double min_change = INFINITY;
     for (int k = 0; k < 20; k++) {
         double t = gms_sim_time(sim);
         gms_xf va, vn;
-        T_OK(eval_copy(sim, xbi, t, &va) == 0 && eval_copy(sim, xni, t, &vn) == 0);
+        nbad += eval_copy(sim, xbi, t, &va) != 0 || eval_copy(sim, xni, t, &vn) != 0;
         gms_state st;
-        T_OK(gms_body_state(sim, b, &st) == 3);
+        nbad += gms_body_state(sim, b, &st) != 3;
         double Mq[9];
         q_matrix(Mq, st.q);
         /* class 2: rotation of Q_FR, origin at the CG, rates w and v */
@@ -518,20 +520,25 @@ static void test_attitude_refresh(void)
             gms_xf_point(&vn, PTS[i], got);
             worst = fmax(worst, max_diff(got, pn, 3) / (1 + vnorm(pn)));
         }
-        if (k > 0) change = fmax(change, max_diff(vn.M, prev.M, 9));
-        T_CHECK(k == 0 || max_diff(vn.M, prev.M, 9) > 1e-4, "step %d: the composite did not change", k);
+        if (k > 0) {
+            change = fmax(change, max_diff(vn.M, prev.M, 9));
+            min_change = fmin(min_change, max_diff(vn.M, prev.M, 9));
+        }
         prev = vn;
         /* extrapolation to t + h with the carried rates against the state
          * after the step (constant rate: the rotation is exact, the
          * integration error of RK4 is ~1e-13) */
         gms_xf ex;
-        T_OK(eval_copy(sim, xbi, t + h, &ex) == 0);
-        T_OK(gms_sim_step(sim) == 0);
-        T_OK(gms_body_state(sim, b, &st) == 3);
+        nbad += eval_copy(sim, xbi, t + h, &ex) != 0;
+        nbad += gms_sim_step(sim) != 0;
+        nbad += gms_body_state(sim, b, &st) != 3;
         q_matrix(Mq, st.q);
         worst_x = fmax(worst_x, max_diff(ex.M, Mq, 9));
         worst_x = fmax(worst_x, max_diff(ex.d, st.r, 3) / vnorm(st.r));
     }
+    T_CHECK(nbad == 0, "%s", gms_sim_error(sim));
+    /* time-tag refresh: the composite changed after every step */
+    T_CHECK(min_change > 1e-4, "the composite did not change after a step (%.3g)", min_change);
     printf("attitude transform: max deviation from state %.3g, extrapolation to t+h %.3g, change per step %.3g\n",
            worst, worst_x, change);
     T_CHECK(worst < 1e-14, "class-2 / composite vs state: %.3g", worst);

@@ -294,6 +294,7 @@ int gms_comp_sum_mass_(gms_sim *sim, int b)
     }
     gms_comp_rec *root = &sim->comp[br->mprop];
     double t = gms_sim_time(sim);
+    const int was_massive = br->mass > 0;
     if (root->next < 0) {
         /* an empty chain: the summation element is a constant */
         double Jf[9];
@@ -352,6 +353,8 @@ int gms_comp_sum_mass_(gms_sim *sim, int b)
         gms_m3_copy(br->J, Jt);
     }
     br->cg_frame = root->cg_frame;
+    /* whether forces act at all decides the particle path */
+    if ((br->mass > 0) != was_massive) sim->order_dirty = 1;
     /* inertia in the rotational state axes, for Euler's equations */
     if (br->rframe >= 0 && br->mass > 0) {
         double Jr[9];

@@ -10,8 +10,15 @@
  * src/models/ and one line here. */
 #include "models/orbiter.h"
 
+extern const gms_model_class gms_model_thruster;
+
 static const gms_model_class *const model_table[] = {
     /* one line per model class */
+    &gms_model_thruster,
+    &gms_model_orbrcs,
+    &gms_model_orbdap,
+    &gms_model_radar,
+    &gms_model_orbguid,
     NULL,
 };
 

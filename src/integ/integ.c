@@ -116,12 +116,12 @@ static inline void grp_final(int m, int n, double h, const double *y0, double k[
 /* Stoermer predictor / Cowell corrector for position from the
  * accelerations; r_{n+1} = 2 r_n - r_{n-1} + h^2 sum(...) */
 static inline void stoermer(double h, const double *r0, const double *rm1, const double *const *ha,
-                            const double *anew, double *r1)
+                            const double *anew, const double *ext, double *r1)
 {
     for (int i = 0; i < 3; i++) {
-        double acc = 0;
+        double acc = ext ? ext[i] : 0;   /* mean external acceleration over the two steps */
         if (anew) {
-            acc = CO[0] * anew[i];
+            acc += CO[0] * anew[i];
             for (int j = 1; j < GMS_COWELL_K; j++) acc += CO[j] * ha[j - 1][i];
         } else {
             for (int j = 0; j < GMS_COWELL_K; j++) acc += ST[j] * ha[j][i];
@@ -227,6 +227,14 @@ int gms_integ_advance_(gms_sim *sim, const gms_prop *p, double t, double h, doub
         tm = wm = qm = (sim->paper_start ? GMS_INTEG_RECTANGULAR : GMS_INTEG_RK4);
     }
     const int tc = tm == GMS_INTEG_COWELL, wc = wm == GMS_INTEG_COWELL;
+    /* The Stoermer recursion r+ = 2 r - r- + h^2 sum(...) spans two steps:
+     * the external (piecewise constant) acceleration adds h^2/2 (A- + A)
+     * to it, A- being that of the previous step.  Every step leaves its A
+     * in the acceleration slot of the state it produces (outT + 6), which
+     * holds it until the S0 evaluation below replaces it with the smooth
+     * acceleration of the history. */
+    double aprev[3] = {0, 0, 0};
+    if (T0 && tc) gms_v3_copy(aprev, T0 + 6);
     int mask = S0;
     if (T0) mask |= gms_methods_[tm].stages;
     if (R0) mask |= gms_methods_[wm].stages | gms_methods_[qm].stages;
@@ -240,9 +248,11 @@ int gms_integ_advance_(gms_sim *sim, const gms_prop *p, double t, double h, doub
                 if (tc && s == 3) {
                     /* predictor on the smooth history, plus the step's
                      * constant external acceleration */
-                    stoermer(h, T0, TR(sim, 1, p->tslot), hT, NULL, yT);
+                    double e2[3];
+                    gms_v3_add(e2, aprev, eT[0]);
+                    gms_v3_scale(e2, e2, 0.5);
+                    stoermer(h, T0, TR(sim, 1, p->tslot), hT, NULL, e2, yT);
                     grp_stage(tm, s, 3, h, T0 + 3, vk, yT + 3, hT);
-                    gms_v3_axpy(yT, yT, 0.5 * h * h, eT[0]);
                     gms_v3_axpy(yT + 3, yT + 3, h, eT[0]);
                 } else {
                     grp_stage(tm, s, 6, h, T0, kT, yT, NULL);
@@ -290,15 +300,24 @@ int gms_integ_advance_(gms_sim *sim, const gms_prop *p, double t, double h, doub
         if (tc) {
             /* Stoermer-Cowell / Adams-Moulton on the smooth part; the
              * external part is constant over the step: exactly h and h^2/2 */
-            double ae[3];
+            double ae[3], e2[3];
             gms_v3_add(ae, eT[0], eT[3]);
             gms_v3_scale(ae, ae, 0.5);
-            stoermer(h, T0, TR(sim, 1, p->tslot), hT, vk[3], outT);
+            gms_v3_add(e2, aprev, ae);
+            gms_v3_scale(e2, e2, 0.5);
+            stoermer(h, T0, TR(sim, 1, p->tslot), hT, vk[3], e2, outT);
             grp_final(tm, 3, h, T0 + 3, vk, outT + 3, hT);
-            gms_v3_axpy(outT, outT, 0.5 * h * h, ae);
             gms_v3_axpy(outT + 3, outT + 3, h, ae);
+            gms_v3_copy(outT + 6, ae);
         } else {
             grp_final(tm, 6, h, T0, kT, outT, NULL);
+            /* this step's external acceleration, for a Cowell step next */
+            if (mask & S3) {
+                gms_v3_add(outT + 6, eT[0], eT[3]);
+                gms_v3_scale(outT + 6, outT + 6, 0.5);
+            } else {
+                gms_v3_copy(outT + 6, eT[0]);
+            }
         }
         if (!gms_finite_n_(outT, 6))
             return gms_err_(sim, GMS_ERUN, "t=%.17g: %s: non-finite position or velocity", t + h, p->what);
@@ -375,6 +394,9 @@ done:
         double *T0 = p->tslot >= 0 ? TR(sim, 0, p->tslot) : NULL;
         double *R0 = p->rslot >= 0 ? RR(sim, 0, p->rslot) : NULL;
         rc = p->deriv(sim, p->id, t, T0, R0, T0 ? kT : NULL, R0 ? kR : NULL);
+        /* the external acceleration over the step into the current state,
+         * as the backward start integrated it (see gms_integ_advance_) */
+        if (!rc && T0) gms_v3_copy(T0 + 6, kT + 6);
     }
     return rc;
 }
@@ -391,7 +413,218 @@ int gms_integ_start_(gms_sim *sim, int b)
 /* ---------------------------------------------------- particle runs */
 /* Zero-mass translational bodies with default gravity and nothing else:
  * independent of each other, so a run of them is one tight loop over
- * contiguous slots, the gravity transform evaluated once per stage time. */
+ * contiguous slots, the gravity transform evaluated once per stage time.
+ *
+ * Each method has its own loop, and the field of degree <= 2 is computed
+ * inline: the same operations in the same order as gms_gravity_T_
+ * (gms_xf_point, the closed form of gms_gravity_accel, gms_m3_tvec), so the
+ * results are bit-identical to the generic path's, without five calls into
+ * other files per derivative (they were a third of the run time). */
+typedef struct fast_field {
+    gms_sim *sim;
+    int on, deg;      /* deg > 2: gravity.c's general recurrences */
+    double mu, kj;    /* kj = 1.5 J2 R^2, gravity.c's leading factors */
+} fast_field;
+
+static void fast_field_init(fast_field *f, gms_sim *sim, int on)
+{
+    f->sim = sim;
+    f->on = on;
+    f->deg = sim->grav_degree;
+    f->mu = sim->grav_mu;
+    f->kj = 1.5 * sim->grav_J[2] * sim->grav_re * sim->grav_re;
+}
+
+/* acceleration in the Tstate axes at Tstate position r; G = geographic
+ * <- Tstate at the stage time */
+static inline void fast_accel(const fast_field *f, const gms_xf *G, const double r[3], double a[3])
+{
+    if (!f->on) {
+        a[0] = a[1] = a[2] = 0;
+        return;
+    }
+    if (f->deg > 2) {
+        gms_gravity_T_(f->sim, G, r, a);
+        return;
+    }
+    const double *M = G->M;
+    /* geographic position M (r - d) */
+    double p0 = r[0] - G->d[0], p1 = r[1] - G->d[1], p2 = r[2] - G->d[2];
+    double x = M[0] * p0 + M[1] * p1 + M[2] * p2;
+    double y = M[3] * p0 + M[4] * p1 + M[5] * p2;
+    double z = M[6] * p0 + M[7] * p1 + M[8] * p2;
+    /* point mass, then J2 (gravity.c) */
+    double r2 = x * x + y * y + z * z;
+    double rn = sqrt(r2), ir = 1.0 / rn, ir3 = ir * ir * ir;
+    double g = -f->mu * ir3;
+    double gx = g * x, gy = g * y, gz = g * z;
+    if (f->deg == 2) {
+        double u = z * ir;
+        double k = f->kj * ir * ir;
+        double c = g * k * (1 - 5 * u * u);
+        gx += c * x;
+        gy += c * y;
+        gz += c * z + 2 * g * k * z;
+    }
+    /* back to the Tstate axes: M^T a */
+    a[0] = M[0] * gx + M[3] * gy + M[6] * gz;
+    a[1] = M[1] * gx + M[4] * gy + M[7] * gz;
+    a[2] = M[2] * gx + M[5] * gy + M[8] * gz;
+}
+
+/* the new state is finite: what gms_finite_n_ decides, as six independent
+ * tests rather than a chain of dependent additions */
+static inline int fast_finite(const double r[3], const double v[3])
+{
+    return isfinite(r[0]) & isfinite(r[1]) & isfinite(r[2]) & isfinite(v[0]) & isfinite(v[1]) & isfinite(v[2]);
+}
+
+static int fast_fault(gms_sim *sim, int s, double t)
+{
+    return gms_integ_fault_(sim, t, sim->tslot_owner[s], "position or velocity");
+}
+
+/* Each loop: the S0 derivative goes into ring[0] (the history every method
+ * keeps), the new state into the oldest ring entry.  r, v are read into
+ * locals first: the compiler cannot know the ring entries do not alias. */
+static int fast_rect(gms_sim *sim, const fast_field *f, const gms_xf G[3], const gms_prun *run, double t, double h)
+{
+    for (int i = 0; i < run->n; i++) {
+        int s = run->slot0 + i;
+        double *T0 = TR(sim, 0, s), *T1 = TR(sim, GMS_RING - 1, s);
+        double r[3] = {T0[0], T0[1], T0[2]}, v[3] = {T0[3], T0[4], T0[5]}, a0[3];
+        double r1[3], v1[3];
+        fast_accel(f, &G[0], r, a0);
+        for (int q = 0; q < 3; q++) {
+            r1[q] = r[q] + h * v[q];
+            v1[q] = v[q] + h * a0[q];
+        }
+        for (int q = 0; q < 3; q++) {
+            T0[6 + q] = a0[q];
+            T1[q] = r1[q];
+            T1[3 + q] = v1[q];
+        }
+        if (!fast_finite(r1, v1)) return fast_fault(sim, s, t + h);
+    }
+    return 0;
+}
+
+static int fast_trap(gms_sim *sim, const fast_field *f, const gms_xf G[3], const gms_prun *run, double t, double h)
+{
+    const double c = 0.5 * h;
+    for (int i = 0; i < run->n; i++) {
+        int s = run->slot0 + i;
+        double *T0 = TR(sim, 0, s), *T1 = TR(sim, GMS_RING - 1, s);
+        double r[3] = {T0[0], T0[1], T0[2]}, v[3] = {T0[3], T0[4], T0[5]}, a0[3], a3[3], r3[3], v3[3];
+        fast_accel(f, &G[0], r, a0);
+        for (int q = 0; q < 3; q++) {
+            T0[6 + q] = a0[q];
+            r3[q] = r[q] + h * v[q];
+            v3[q] = v[q] + h * a0[q];
+        }
+        fast_accel(f, &G[2], r3, a3);
+        double r1[3], v1[3];
+        for (int q = 0; q < 3; q++) {
+            r1[q] = r[q] + c * (v[q] + v3[q]);
+            v1[q] = v[q] + c * (a0[q] + a3[q]);
+        }
+        for (int q = 0; q < 3; q++) {
+            T1[q] = r1[q];
+            T1[3 + q] = v1[q];
+        }
+        if (!fast_finite(r1, v1)) return fast_fault(sim, s, t + h);
+    }
+    return 0;
+}
+
+static int fast_rk4(gms_sim *sim, const fast_field *f, const gms_xf G[3], const gms_prun *run, double t, double h)
+{
+    const double c = 0.5 * h, h6 = h / 6;
+    for (int i = 0; i < run->n; i++) {
+        int s = run->slot0 + i;
+        double *T0 = TR(sim, 0, s), *T1 = TR(sim, GMS_RING - 1, s);
+        double r[3] = {T0[0], T0[1], T0[2]}, v[3] = {T0[3], T0[4], T0[5]};
+        double a0[3], a1[3], a2[3], a3[3], r1[3], v1[3], r2[3], v2[3], r3[3], v3[3];
+        fast_accel(f, &G[0], r, a0);
+        for (int q = 0; q < 3; q++) {
+            T0[6 + q] = a0[q];
+            r1[q] = r[q] + c * v[q];
+            v1[q] = v[q] + c * a0[q];
+        }
+        fast_accel(f, &G[1], r1, a1);
+        for (int q = 0; q < 3; q++) {
+            r2[q] = r[q] + c * v1[q];
+            v2[q] = v[q] + c * a1[q];
+        }
+        fast_accel(f, &G[1], r2, a2);
+        for (int q = 0; q < 3; q++) {
+            r3[q] = r[q] + h * v2[q];
+            v3[q] = v[q] + h * a2[q];
+        }
+        fast_accel(f, &G[2], r3, a3);
+        double rn[3], vn[3];
+        for (int q = 0; q < 3; q++) {
+            rn[q] = r[q] + h6 * (v[q] + 2 * v1[q] + 2 * v2[q] + v3[q]);
+            vn[q] = v[q] + h6 * (a0[q] + 2 * a1[q] + 2 * a2[q] + a3[q]);
+        }
+        for (int q = 0; q < 3; q++) {
+            T1[q] = rn[q];
+            T1[3 + q] = vn[q];
+        }
+        if (!fast_finite(rn, vn)) return fast_fault(sim, s, t + h);
+    }
+    return 0;
+}
+
+/* Stoermer predictor and Cowell corrector for r, Adams-Moulton for v (the
+ * Adams-Bashforth velocity prediction is not needed: the field depends on
+ * position only) */
+static int fast_cowell(gms_sim *sim, const fast_field *f, const gms_xf G[3], const gms_prun *run, double t, double h)
+{
+    const double *ring[GMS_COWELL_K];
+    for (int j = 0; j < GMS_COWELL_K; j++) ring[j] = sim->tring[j];
+    for (int i = 0; i < run->n; i++) {
+        int s = run->slot0 + i;
+        double *T0 = TR(sim, 0, s), *T1 = TR(sim, GMS_RING - 1, s);
+        const double *Tm1 = TR(sim, 1, s);
+        const double *hT[GMS_COWELL_K];
+        for (int j = 0; j < GMS_COWELL_K; j++) hT[j] = ring[j] + (size_t)s * GMS_TS + 6;
+        double r[3] = {T0[0], T0[1], T0[2]}, v[3] = {T0[3], T0[4], T0[5]}, a0[3], a3[3], y[3];
+        fast_accel(f, &G[0], r, a0);
+        T0[6] = a0[0];
+        T0[7] = a0[1];
+        T0[8] = a0[2];
+        for (int q = 0; q < 3; q++) {
+            double acc = 0;
+            for (int j = 0; j < GMS_COWELL_K; j++) acc += ST[j] * hT[j][q];
+            y[q] = 2 * r[q] - Tm1[q] + h * h * acc;
+        }
+        fast_accel(f, &G[2], y, a3);
+        double rn[3], vn[3];
+        for (int q = 0; q < 3; q++) {
+            double ar = CO[0] * a3[q], av = AM[0] * a3[q];
+            for (int j = 1; j < GMS_COWELL_K; j++) {
+                ar += CO[j] * hT[j - 1][q];
+                av += AM[j] * hT[j - 1][q];
+            }
+            rn[q] = 2 * r[q] - Tm1[q] + h * h * ar;
+            vn[q] = v[q] + h * av;
+        }
+        for (int q = 0; q < 3; q++) {
+            T1[q] = rn[q];
+            T1[3 + q] = vn[q];
+        }
+        if (!fast_finite(rn, vn)) return fast_fault(sim, s, t + h);
+    }
+    return 0;
+}
+
+/* one loop per method, called through the table (which also keeps each
+ * loop a function of its own, compiled apart from the step) */
+typedef int (*fast_loop_fn)(gms_sim *sim, const fast_field *f, const gms_xf G[3], const gms_prun *run, double t,
+                            double h);
+static const fast_loop_fn fast_loop[GMS_INTEG_COUNT] = {fast_rect, fast_trap, fast_rk4, fast_cowell};
+
 static int advance_fast_run(gms_sim *sim, gms_prun *run, double t, double h)
 {
     gms_xf G[3];
@@ -404,7 +637,6 @@ static int advance_fast_run(gms_sim *sim, gms_prun *run, double t, double h)
             G[i] = *g;
         }
     const int m = run->tmethod;
-    const int mask = gms_methods_[m].stages;
     if (m == GMS_INTEG_COWELL && !run->hist_ready) {
         /* histories are checked once per run, not per body-step */
         for (int i = 0; i < run->n; i++) {
@@ -416,41 +648,9 @@ static int advance_fast_run(gms_sim *sim, gms_prun *run, double t, double h)
         }
         run->hist_ready = 1;
     }
-    for (int i = 0; i < run->n; i++) {
-        int s = run->slot0 + i;
-        double *T0 = TR(sim, 0, s), *T1 = TR(sim, GMS_RING - 1, s);
-        double k[4][10], y[6], v[4][10];
-        const double *hT[GMS_COWELL_K];
-        if (m == GMS_INTEG_COWELL) {
-            for (int j = 0; j < GMS_COWELL_K; j++) hT[j] = TR(sim, j, s) + 6;
-        }
-        k[0][0] = T0[3]; k[0][1] = T0[4]; k[0][2] = T0[5];
-        if (gon) gms_gravity_T_(sim, &G[0], T0, k[0] + 3);
-        else k[0][3] = k[0][4] = k[0][5] = 0;
-        T0[6] = k[0][3]; T0[7] = k[0][4]; T0[8] = k[0][5];
-        v[0][0] = k[0][3]; v[0][1] = k[0][4]; v[0][2] = k[0][5];
-        for (int st = 1; st <= 3; st++) {
-            if (!(mask & (1 << st))) continue;
-            if (m == GMS_INTEG_COWELL) {
-                stoermer(h, T0, TR(sim, 1, s), hT, NULL, y);
-                grp_stage(m, st, 3, h, T0 + 3, v, y + 3, hT);
-            } else {
-                grp_stage(m, st, 6, h, T0, k, y, NULL);
-            }
-            k[st][0] = y[3]; k[st][1] = y[4]; k[st][2] = y[5];
-            if (gon) gms_gravity_T_(sim, &G[st == 3 ? 2 : 1], y, k[st] + 3);
-            else k[st][3] = k[st][4] = k[st][5] = 0;
-            v[st][0] = k[st][3]; v[st][1] = k[st][4]; v[st][2] = k[st][5];
-        }
-        if (m == GMS_INTEG_COWELL) {
-            stoermer(h, T0, TR(sim, 1, s), hT, v[3], T1);
-            grp_final(m, 3, h, T0 + 3, v, T1 + 3, hT);
-        } else {
-            grp_final(m, 6, h, T0, k, T1, NULL);
-        }
-        if (!gms_finite_n_(T1, 6)) return gms_integ_fault_(sim, t + h, sim->tslot_owner[s], "position or velocity");
-    }
-    return 0;
+    fast_field f;
+    fast_field_init(&f, sim, gon);
+    return fast_loop[m](sim, &f, G, run, t, h);
 }
 
 /* ---------------------------------------------------- runs and slots */
@@ -471,6 +671,11 @@ static int build_runs(gms_sim *sim)
         int b = sim->order[i];
         gms_body_rec *br = &sim->body[b];
         int fast = is_fast(sim, b);
+        /* a body leaving the particle path: the particle loops leave no
+         * external acceleration in the state they write, which the general
+         * path reads for a Cowell step (see gms_integ_advance_) */
+        if (br->fast && !fast && br->tslot >= 0) memset(TR(sim, 0, br->tslot) + 6, 0, 3 * sizeof(double));
+        br->fast = fast;
         gms_prun *last = sim->nrun ? &sim->runs[sim->nrun - 1] : NULL;
         if (fast && last && last->fast && last->tmethod == br->tmethod && last->xf_grav == br->xf_grav &&
             last->slot0 + last->n == br->tslot) {
@@ -561,9 +766,11 @@ int gms_integ_step_(gms_sim *sim)
 {
     double t = gms_sim_time(sim), h = sim->h;
     int rc;
-    if (sim->order_dirty) build_runs(sim);
+    /* masses first: a body that gains or loses its mass leaves or joins
+     * the particle path (gms_comp_sum_mass_ marks the order dirty) */
     for (int i = 0; i < sim->nmass; i++)
         if ((rc = gms_comp_sum_mass_(sim, sim->mass_body[i]))) return rc;
+    if (sim->order_dirty) build_runs(sim);
     for (int i = 0; i < sim->nrun; i++) {
         gms_prun *r = &sim->runs[i];
         if (r->fast) {

@@ -28,6 +28,15 @@ const gms_rcs_jet *gms_orbrcs_jet(gms_model *rcs, int j);
 /* Command the jets: on[j] != 0 means commanded on from time t on, until a
  * later command turns it off (delays apply to each transition). */
 int    gms_orbrcs_command(gms_model *rcs, const unsigned char *on, double t);
+/* The same, but a jet with on[j] and a finite until[j] > t is commanded off
+ * at until[j] (a pulse shorter than a command cycle); until may be NULL.
+ * Commands must come in non-decreasing t (t may lie inside or after the
+ * next step: the on-time inside each step is what is applied). */
+int    gms_orbrcs_command_until(gms_model *rcs, const unsigned char *on, const double *until, double t);
+/* per jet: propellant used, total thrust-on time (s) and firings; and
+ * whether it produced thrust during the last step */
+double gms_orbrcs_jet_propellant(gms_model *rcs, int j, double *on_time, long *fires);
+int    gms_orbrcs_jet_firing(gms_model *rcs, int j);
 /* the vehicle body and its structural frame, as the RCS resolved them */
 int    gms_orbrcs_vehicle(gms_model *rcs);
 int    gms_orbrcs_structural_frame(gms_model *rcs);
@@ -68,5 +77,13 @@ int gms_orbdap_translate(gms_model *dap, const int cmd[3], double duration);
 /* attitude error (rad, body axes) and rate error (rad/s), and the active
  * deadband and rate limit (rad, rad/s) */
 int gms_orbdap_errors(gms_model *dap, double att_err[3], double rate_err[3], double *deadband, double *rate_limit);
+/* the current mode (enum gms_dap_mode), -1 if dap is not an OrbDAP */
+int gms_orbdap_mode(gms_model *dap);
+/* A jet set chosen by the DAP: kind 0 vernier rotation, 1 primary rotation,
+ * 2 primary translation; dir = 2*axis + (negative ? 1 : 0), axis 0..2 =
+ * roll/pitch/yaw or X/Y/Z.  Copies up to max jet indices, the set's
+ * angular acceleration (rad/s^2, body) and linear acceleration (body);
+ * returns the set size or <0. */
+int gms_orbdap_jet_set(gms_model *dap, int kind, int dir, int *jets, int max, double acc[3], double lin[3]);
 
 #endif
