@@ -38,6 +38,9 @@ int  gms_scan_keyword(gms_scan *s, const char *kw);
 int  gms_scan_keyword_in(gms_scan *s, const char *const *kws, int n, int *which);
 /* any identifier; copied into buf (truncation is an error) */
 int  gms_scan_ident(gms_scan *s, char *buf, size_t n);
+/* an identifier as written, before macro replacement (a macro's name when
+ * the next token came from one) */
+int  gms_scan_name_raw(gms_scan *s, char *buf, size_t n);
 /* a string literal, escapes decoded */
 int  gms_scan_string(gms_scan *s, char *buf, size_t n);
 /* a string literal decoded into a new malloc'd string (*out; caller frees) */

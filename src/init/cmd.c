@@ -632,7 +632,7 @@ static int parse_action(gms_scenario *sc, gms_scan *s, edecl *e)
     } else if (gms_scan_keyword(s, "Set")) {
         a->type = GMS_ACT_SET;
         if (want_name(s, &e->model, "model instance") < 0) return -1;
-        int rc = gms_scan_ident(s, a->key, sizeof a->key);
+        int rc = gms_scan_name_raw(s, a->key, sizeof a->key);
         if (rc < 0) return -1;
         if (rc == 0 && gms_scan_string(s, a->key, sizeof a->key) <= 0)
             return gms_scan_error(s, "expected the parameter name");

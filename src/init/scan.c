@@ -72,6 +72,27 @@ int gms_scan_keyword_in(gms_scan *s, const char *const *kws, int n, int *which)
     return 0;
 }
 
+/* A name as written, before macro replacement: a parameter name such as
+ * DAP_dband in `Set "Shuttle DAP" DAP_dband 1` may also be a #define. */
+int gms_scan_name_raw(gms_scan *s, char *buf, size_t n)
+{
+    int i = s->pos;
+    while (i < s->n - 1 && s->t[i].kind == PP_MEND) i++;
+    const pp_tok *t = &s->t[i];
+    if (t->kind == PP_MBEGIN) {
+        size_t len = (size_t)t->len;
+        if (len >= n) return gms_scan_error(s, "name too long (limit %zu characters)", n ? n - 1 : 0);
+        memcpy(buf, t->p, len);
+        buf[len] = 0;
+        /* skip the whole expansion */
+        int j = t->u.match;
+        s->prev = i;
+        s->pos = j < s->n - 1 ? j + 1 : j;
+        return 1;
+    }
+    return gms_scan_ident(s, buf, n);
+}
+
 int gms_scan_ident(gms_scan *s, char *buf, size_t n)
 {
     pp_tok *t = cur(s);

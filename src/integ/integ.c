@@ -619,6 +619,127 @@ static int fast_cowell(gms_sim *sim, const fast_field *f, const gms_xf G[3], con
     return 0;
 }
 
+/* ---- Cowell histories of a particle run ----
+ * gms_integ_start_ for particles, with the gravity transform evaluated once
+ * per stage time for the whole run instead of once per body and stage (the
+ * transform is the same for every body of the run): the same backward
+ * steps, the same operations, the same fault messages, the same body
+ * order.  deriv_body for a particle is k = (v, a + 0, 0). */
+#define FAST_SUB_MAX 8
+typedef struct fast_start {
+    int sub, rk4;
+    double t, h;
+    gms_xf Gs[GMS_COWELL_K - 1][FAST_SUB_MAX][3];   /* substep stage times */
+    gms_xf Gh[GMS_COWELL_K];                         /* t - j h; [0] = t */
+} fast_start;
+
+static int fast_start_init(gms_sim *sim, const gms_prun *run, int gon, fast_start *S)
+{
+    S->t = gms_sim_time(sim);
+    S->h = sim->h;
+    S->sub = sim->paper_start ? 1 : FAST_SUB_MAX;
+    S->rk4 = !sim->paper_start;
+    if (!gon) return 0;
+    const double t = S->t, h = S->h;
+    const int sub = S->sub;
+    for (int j = 1; j < GMS_COWELL_K; j++)
+        for (int k = 0; k < sub; k++) {
+            double tk = t - (double)(j - 1) * h - (double)k * h / sub, hh = -h / sub;
+            static const int st[3] = {0, 1, 3};
+            for (int i = 0; i < 3; i++) {
+                const gms_xf *g = gms_xform_eval(sim, run->xf_grav, tk + C_STAGE[st[i]] * hh);
+                if (!g) return GMS_ERUN;
+                S->Gs[j - 1][k][i] = *g;
+            }
+        }
+    for (int j = 0; j < GMS_COWELL_K; j++) {
+        const gms_xf *g = gms_xform_eval(sim, run->xf_grav, t - j * h);
+        if (!g) return GMS_ERUN;
+        S->Gh[j] = *g;
+    }
+    return 0;
+}
+
+static int fast_start_deriv(gms_sim *sim, const fast_field *f, const gms_xf *G, int b, double t, const double y[6],
+                            double k[6])
+{
+    double a[3];
+    fast_accel(f, G, y, a);
+    for (int q = 0; q < 3; q++) {
+        k[q] = y[3 + q];
+        k[3 + q] = a[q] + 0.0;
+    }
+    if (!fast_finite(k, k + 3)) return gms_integ_fault_(sim, t, b, "acceleration");
+    return 0;
+}
+
+static int fast_start_body(gms_sim *sim, const fast_field *f, const fast_start *S, int s)
+{
+    const int b = sim->tslot_owner[s], sub = S->sub;
+    const double t = S->t, h = S->h;
+    double y[6], k[4][6];
+    int rc;
+    memcpy(y, TR(sim, 0, s), sizeof y);
+    for (int j = 1; j < GMS_COWELL_K; j++) {
+        for (int kk = 0; kk < sub; kk++) {
+            double tk = t - (double)(j - 1) * h - (double)kk * h / sub, hh = -h / sub;
+            const gms_xf *G = S->Gs[j - 1][kk];
+            double ys[6], out[6];
+            if ((rc = fast_start_deriv(sim, f, &G[0], b, tk + C_STAGE[0] * hh, y, k[0]))) return rc;
+            if (S->rk4) {
+                double c = 0.5 * hh;
+                for (int q = 0; q < 6; q++) ys[q] = y[q] + c * k[0][q];
+                if ((rc = fast_start_deriv(sim, f, &G[1], b, tk + C_STAGE[1] * hh, ys, k[1]))) return rc;
+                for (int q = 0; q < 6; q++) ys[q] = y[q] + c * k[1][q];
+                if ((rc = fast_start_deriv(sim, f, &G[1], b, tk + C_STAGE[2] * hh, ys, k[2]))) return rc;
+                for (int q = 0; q < 6; q++) ys[q] = y[q] + hh * k[2][q];
+                if ((rc = fast_start_deriv(sim, f, &G[2], b, tk + C_STAGE[3] * hh, ys, k[3]))) return rc;
+                for (int q = 0; q < 6; q++) out[q] = y[q] + hh / 6 * (k[0][q] + 2 * k[1][q] + 2 * k[2][q] + k[3][q]);
+            } else {
+                for (int q = 0; q < 6; q++) out[q] = y[q] + hh * k[0][q];
+            }
+            if (!fast_finite(out, out + 3))
+                return gms_err_(sim, GMS_ERUN, "t=%.17g: body \"%.200s\": non-finite position or velocity", tk + hh,
+                                gms_body_name(sim, b));
+            memcpy(y, out, sizeof y);
+        }
+        /* the history point: state and (smooth) derivative */
+        if ((rc = fast_start_deriv(sim, f, &S->Gh[j], b, t - j * h, y, k[0]))) return rc;
+        double *Tj = TR(sim, j, s);
+        memcpy(Tj, y, sizeof y);
+        for (int q = 0; q < 3; q++) Tj[6 + q] = k[0][3 + q] - 0.0;
+    }
+    /* the generic start ends with a derivative at the current state */
+    memcpy(y, TR(sim, 0, s), sizeof y);
+    if ((rc = fast_start_deriv(sim, f, &S->Gh[0], b, t, y, k[0]))) return rc;
+    sim->body[b].hist_base = sim->step - (GMS_COWELL_K - 1);
+    return 0;
+}
+
+/* Start the histories a run lacks.  A massive particle with a moment chain
+ * keeps the generic start: its derivative also sums the (unused) moments. */
+static int fast_start_run(gms_sim *sim, const fast_field *f, const gms_prun *run)
+{
+    fast_start *S = NULL;
+    int rc = 0;
+    for (int i = 0; i < run->n && !rc; i++) {
+        int s = run->slot0 + i, b = sim->tslot_owner[s];
+        const gms_body_rec *br = &sim->body[b];
+        if (gms_body_hist_(sim, b) >= GMS_COWELL_K) continue;
+        if (br->mass > 0 && br->mvect >= 0) {
+            rc = gms_integ_start_(sim, b);
+            continue;
+        }
+        if (!S) {
+            if (!(S = malloc(sizeof *S))) return gms_err_(sim, GMS_ENOMEM, "out of memory starting histories");
+            if ((rc = fast_start_init(sim, run, f->on, S))) break;
+        }
+        rc = fast_start_body(sim, f, S, s);
+    }
+    free(S);
+    return rc;
+}
+
 /* one loop per method, called through the table (which also keeps each
  * loop a function of its own, compiled apart from the step) */
 typedef int (*fast_loop_fn)(gms_sim *sim, const fast_field *f, const gms_xf G[3], const gms_prun *run, double t,
@@ -637,19 +758,14 @@ static int advance_fast_run(gms_sim *sim, gms_prun *run, double t, double h)
             G[i] = *g;
         }
     const int m = run->tmethod;
-    if (m == GMS_INTEG_COWELL && !run->hist_ready) {
-        /* histories are checked once per run, not per body-step */
-        for (int i = 0; i < run->n; i++) {
-            int b = sim->tslot_owner[run->slot0 + i];
-            if (gms_body_hist_(sim, b) < GMS_COWELL_K) {
-                int rc = gms_integ_start_(sim, b);
-                if (rc) return rc;
-            }
-        }
-        run->hist_ready = 1;
-    }
     fast_field f;
     fast_field_init(&f, sim, gon);
+    if (m == GMS_INTEG_COWELL && !run->hist_ready) {
+        /* histories are checked once per run, not per body-step */
+        int rc = fast_start_run(sim, &f, run);
+        if (rc) return rc;
+        run->hist_ready = 1;
+    }
     return fast_loop[m](sim, &f, G, run, t, h);
 }
 

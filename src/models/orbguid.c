@@ -88,7 +88,6 @@
  * contact_closing, contact_lateral (0 until contact). */
 #include "models/orbiter.h"
 #include <math.h>
-#include <stdlib.h>
 #include <string.h>
 
 #define NAMELEN 256
@@ -120,7 +119,7 @@ typedef struct guid {
     double hold_tau, lat_gain, lat_tau_min, lat_tau_max, db_min, db_frac;
     double cap_cmin, cap_cmax, cap_lat, contact_radius;
     double f_acc, f_thr, f_rfrac, f_rmin, f_ang, f_vfrac, f_vmin, f_angr, f_gate;
-    double mu, L, t0;
+    double mu, L, t0, reach;
     int kdap, kguid;
     double T_dap;
     /* translation: acceleration per axis and sign (body), delay bias */
@@ -348,7 +347,7 @@ static void lvlh(const double r[3], const double v[3], double C[9], double *n)
 typedef struct own {
     double r[3], v[3], q[4], C_BT[9], mass;
     double imp[3];
-    int attached;
+    int attached, have_att;
 } own;
 
 static int own_state(gms_model *m, own *o)
@@ -361,14 +360,22 @@ static int own_state(gms_model *m, own *o)
     gms_v3_copy(o->r, st.r);
     gms_v3_copy(o->v, st.v);
     gms_q_copy(o->q, st.q);
-    double C_BQ[9];
-    gms_q_to_m3(C_BQ, st.q);
-    gms_m3_mul(o->C_BT, C_BQ, g->M_QT);
+    o->have_att = 0;
     gms_body_mass(sim, g->vehicle, &o->mass, NULL, NULL);
     if (g->rcs) gms_orbrcs_impulse(g->rcs, o->imp, NULL);
     else memset(o->imp, 0, sizeof o->imp);
     o->attached = gms_body_attached_to(sim, g->vehicle) >= 0;
     return 0;
+}
+
+/* the attitude matrix, computed when something needs it */
+static void own_attitude(const guid *g, own *o)
+{
+    if (o->have_att) return;
+    double C_BQ[9];
+    gms_q_to_m3(C_BQ, o->q);
+    gms_m3_mul(o->C_BT, C_BQ, g->M_QT);
+    o->have_att = 1;
 }
 
 static int set_phase(gms_model *m, int ph, const char *why)
@@ -384,10 +391,11 @@ static int set_phase(gms_model *m, int ph, const char *why)
 }
 
 /* ------------------------------------------------------------ filter */
-static void kf_predict(guid *g, const own *o, double t)
+static void kf_predict(guid *g, own *o, double t)
 {
     double dt = t - g->t_f;
     if (!(dt > 0)) return;
+    own_attitude(g, o);
     double *x = g->x, *P = g->P;
     /* own thrust delta-v since the last filter time, in T axes; none once
      * the latches hold the target: it then moves with us */
@@ -415,7 +423,9 @@ static void kf_predict(guid *g, const own *o, double t)
             Pn[6 * (3 + i) + j] = Bt + dt * C;
             Pn[6 * (3 + i) + 3 + j] = C;
         }
-    double q = g->f_acc * g->f_acc, st = g->f_thr * gms_v3_norm(dv);
+    /* docked, the target turns with our attitude limit cycle: a looser model */
+    double fa = o->attached ? 100 * g->f_acc : g->f_acc;
+    double q = fa * fa, st = g->f_thr * gms_v3_norm(dv);
     double st2 = st * st;
     for (int i = 0; i < 3; i++) {
         Pn[7 * i] += q * dt * dt * dt / 3 + 0.25 * dt * dt * st2;
@@ -438,7 +448,6 @@ static int kf_update(guid *g, int o, const double z[3], const double Rm[9], int 
     for (int i = 0; i < 3; i++) nu[i] = z[i] - x[o + i];
     double Sn[3];
     gms_m3_vec(Sn, Si, nu);
-    if (getenv("GD") && gate && gms_v3_dot(nu, Sn) > g->f_gate) fprintf(stderr, "rej o=%d d2=%g nu %g %g %g S %g %g %g\n", o, gms_v3_dot(nu, Sn), nu[0], nu[1], nu[2], S[0], S[4], S[8]);
     if (gate && gms_v3_dot(nu, Sn) > g->f_gate) return 1;
     for (int r = 0; r < 6; r++)
         for (int c = 0; c < 3; c++) {
@@ -464,7 +473,7 @@ static void los_cov(double Rm[9], const double u[3], double s_along, double s_pe
         for (int j = 0; j < 3; j++) Rm[3 * i + j] = (i == j ? p : 0) + d * u[i] * u[j];
 }
 
-static int kf_measure(gms_model *m, const own *o, const gms_radar_meas *z)
+static int kf_measure(gms_model *m, own *o, const gms_radar_meas *z)
 {
     guid *g = G(m);
     gms_sim *sim = gms_model_sim(m);
@@ -507,7 +516,7 @@ static int kf_measure(gms_model *m, const own *o, const gms_radar_meas *z)
         return 0;
     }
     kf_predict(g, o, z->t);
-    int gate = g->nupd > 50;
+    int gate = g->nupd > 50 && !o->attached;
     int rej = kf_update(g, 0, zp, Rp, gate);
     if (!rej) rej = kf_update(g, 3, zv, Rv, gate);
     if (rej) {
@@ -557,7 +566,7 @@ static void dock_point(const guid *g, const double r[3], const double v[3], doub
 /* ------------------------------------------------------------ mechanism */
 /* Physics, not guidance: the true geometry of the port and the target's
  * docking point decides contact and capture. */
-static int mechanism(gms_model *m, const own *o, double t)
+static int mechanism(gms_model *m, own *o, double t)
 {
     guid *g = G(m);
     gms_sim *sim = gms_model_sim(m);
@@ -566,8 +575,7 @@ static int mechanism(gms_model *m, const own *o, double t)
     if (!(gms_body_state(sim, g->target, &ts) & 1)) return 0;
     double d[3];
     gms_v3_sub(d, ts.r, o->r);
-    double reach = gms_v3_norm(g->port_s) + 200 * g->L;
-    if (gms_v3_norm(d) > reach) {
+    if (gms_v3_norm(d) > g->reach) {
         g->prev_axial = NAN;
         return 0;
     }
@@ -607,6 +615,7 @@ static int mechanism(gms_model *m, const own *o, double t)
     if ((rc = gms_body_attach(sim, g->vehicle, g->target)))
         return gms_model_error(m, GMS_ERUN, "docking: %s", gms_sim_error(sim));
     g->docked = 1;
+    g->have_est = 0;   /* capture jolts the target onto our motion: measure afresh */
     gms_sim_log(sim, "docking: contact and capture at t = %.3f s (elapsed %.1f s): closing rate %.4f %s/s, lateral "
                 "error %.4f %s; delta-v %.2f %s/s, propellant %.1f %s",
                 t, t - g->t0, closing, lu, lateral,
@@ -730,9 +739,10 @@ static int feed(gms_model *m)
     return rc ? gms_model_error(m, GMS_ERUN, "autopilot refused a translation command") : 0;
 }
 
-static int guidance_cycle(gms_model *m, const own *o, double t)
+static int guidance_cycle(gms_model *m, own *o, double t)
 {
     guid *g = G(m);
+    own_attitude(g, o);
     gms_sim *sim = gms_model_sim(m);
     int rc;
     g->ncycle++;
@@ -882,6 +892,13 @@ static int guid_start(gms_model *m)
     if (rc) return rc;
     gms_v3_copy(g->imp_prev, o.imp);
     g->prop0 = g->rcs ? gms_orbrcs_propellant(g->rcs) : 0;
+    /* the mechanism looks closely only when the port can be near the target */
+    {
+        double mass, cg[3], arm[3];
+        gms_body_mass(sim, g->vehicle, &mass, cg, NULL);
+        gms_v3_sub(arm, g->port_s, cg);
+        g->reach = gms_v3_norm(arm) + 20 * g->L;
+    }
     g->t0 = gms_sim_time(sim);
     g->dv = 0;
     g->have_est = 0;

@@ -206,6 +206,19 @@ static int radar_start(gms_model *m)
     return radar_update(m, gms_sim_time(gms_model_sim(m)));
 }
 
+/* n standard normal deviates (n even), Box-Muller in pairs: half the
+ * logarithms of one draw at a time */
+static void normals(gms_model *m, double *n, int k)
+{
+    for (int i = 0; i + 1 < k; i += 2) {
+        double u1 = gms_model_rand_uniform(m), u2 = gms_model_rand_uniform(m);
+        if (u1 < 1e-300) u1 = 1e-300;
+        double r = sqrt(-2 * log(u1)), a = 2 * GMS_PI * u2;
+        n[i] = r * cos(a);
+        n[i + 1] = r * sin(a);
+    }
+}
+
 /* unit vectors across u: e1, e2 with (u, e1, e2) right-handed */
 static void across(const double u[3], double e1[3], double e2[3])
 {
@@ -264,7 +277,7 @@ static int radar_update(gms_model *m, double t)
     gms_v3_cross(w, u, v);               /* line-of-sight rate u x v / rho */
     gms_v3_scale(w, w, 1 / rho);
     double n[6];
-    for (int i = 0; i < 6; i++) n[i] = gms_model_rand_normal(m);
+    normals(m, n, 6);
     /* line of sight: fixed misalignment, then noise across it */
     double un[3];
     gms_v3_cross(t3, r->b_ang, u);
