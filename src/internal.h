@@ -214,6 +214,7 @@ struct gms_sim {
     int qty_on;
 
     struct gms_qblock *qblocks;
+    double qty_time, qty_elapsed;   /* "sim".time, "sim".elapsed */
     gms_event *events;
     int nevent, event_cap;
     gms_log_fn log_fn;

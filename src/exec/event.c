@@ -37,12 +37,21 @@ static double body_field(const gms_sim *sim, int b, int f)
 
 void gms_body_quantities_(gms_sim *sim)
 {
+    sim->qty_time = gms_sim_time(sim);
+    sim->qty_elapsed = sim->qty_time - sim->t0;
     for (struct gms_qblock *q = sim->qblocks; q; q = q->next)
         for (int i = 0; i < q->n; i++) q->value[i] = body_field(sim, q->body[i], q->field[i]);
 }
 
 const double *gms_sim_quantity(gms_sim *sim, const char *object, const char *field)
 {
+    if (!strcmp(object, "sim") && gms_body_find(sim, object) < 0 && gms_model_find(sim, object) < 0) {
+        /* the simulation itself: "sim".time (absolute), "sim".elapsed */
+        if (!strcasecmp(field, "time")) return &sim->qty_time;
+        if (!strcasecmp(field, "elapsed")) return &sim->qty_elapsed;
+        gms_err_(sim, GMS_EINPUT, "\"sim\" has no quantity \"%s\" (it has time, elapsed)", field);
+        return NULL;
+    }
     int b = gms_body_find(sim, object);
     if (b >= 0) {
         int f = 0;

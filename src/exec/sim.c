@@ -210,7 +210,7 @@ int gms_sim_link(gms_sim *sim)
     if ((rc = gms_xform_link_(sim))) return rc;
     if ((rc = gms_body_link_(sim))) return rc;
     sim->linked = 1;
-    if (sim->qblocks) gms_body_quantities_(sim);
+    gms_body_quantities_(sim);
     return 0;
 }
 
@@ -225,7 +225,7 @@ int gms_sim_step(gms_sim *sim)
     if ((rc = gms_model_run_(sim, GMS_MODEL_SENSOR))) return rc;
     if ((rc = gms_model_run_(sim, GMS_MODEL_CTRL))) return rc;
     if ((rc = gms_model_run_(sim, -1))) return rc;   /* output, input */
-    if (sim->qblocks) gms_body_quantities_(sim);
+    gms_body_quantities_(sim);
     return 0;
 }
 

@@ -686,8 +686,10 @@ void gms_xform_describe(const gms_sim *sim, int x, char *buf, size_t n)
     case GMS_XF_CONSTANT: OUT("constant"); break;
     case GMS_XF_ATTITUDE: OUT("attitude of body \"%s\"", gms_body_name(sim, r->body)); break;
     case GMS_XF_CG: OUT("constant rotation, translation = CG of body \"%s\"", gms_body_name(sim, r->body)); break;
-    case GMS_XF_MODEL: OUT("updated by model \"%s\"", r->model >= 0 && r->model < sim->nmodel ?
-                               gms_model_name(sim->model[r->model]) : "?"); break;
+    case GMS_XF_MODEL:
+        if (r->model < 0) OUT("default Earth rotation about z (7.2921151467e-5 rad/s, zero angle at TimeIC)");
+        else OUT("updated by model \"%s\"", r->model < sim->nmodel ? gms_model_name(sim->model[r->model]) : "?");
+        break;
     case GMS_XF_UNBOUND: OUT("unbound"); break;
     default:
         OUT("%s", r->auto_chain ? "automatic chain: " : "");

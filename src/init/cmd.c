@@ -865,6 +865,16 @@ static int cond_cb(void *ctx)
     return v != 0;
 }
 
+static gms_loc sym_loc(gms_scenario *sc, const char *name)
+{
+    gms_pp_sym sym;
+    int it = 0;
+    gms_loc loc = {0, 0, 0, 0};
+    while (gms_pp_symbol_iter(sc->pp, &it, &sym))
+        if (!strcmp(sym.name, name)) loc = sym.loc;
+    return loc;
+}
+
 /* run parameters from symbols; time values off the step grid are rounded
  * to the nearest step, and `check` says so */
 static void read_params(gms_scenario *sc)
@@ -876,11 +886,7 @@ static void read_params(gms_scenario *sc)
     if (gms_pp_param(sc->pp, "TimeIC", &v) == 1) p->t0 = v;
     if (gms_pp_param(sc->pp, "deltaT", &v) == 1) {
         if (!(v > 0) || !isfinite(v)) {
-            gms_pp_sym sym;
-            int it = 0;
-            gms_loc loc = {0, 0, 0, 0};
-            while (gms_pp_symbol_iter(sc->pp, &it, &sym))
-                if (!strcmp(sym.name, "deltaT")) loc = sym.loc;
+            gms_loc loc = sym_loc(sc, "deltaT");
             gms_diag_error_at(sc->d, loc, "deltaT must be a positive step (got %g)", v);
         } else {
             p->h = v;
@@ -896,6 +902,20 @@ static void read_params(gms_scenario *sc)
     if (sc->has_logdt_override) p->log_dt = sc->logdt_override;
     p->print_dt = 10;
     if (gms_pp_param(sc->pp, "PrintDT", &v) == 1) p->print_dt = v;
+    if (gms_pp_param(sc->pp, "PaperStart", &v) == 1) gms_sim_set_start(sc->sim, v != 0);
+    /* times off the step grid are rounded to the nearest step: say so */
+    {
+        struct { const char *name; double v; int rel; } tv[4] = {
+            {"Duration", p->tstop - p->t0, 0}, {"LogDT", p->log_dt, 0}, {"PrintDT", p->print_dt, 0}, {NULL, 0, 0}};
+        for (int i = 0; tv[i].name; i++) {
+            double n = tv[i].v / p->h, r = floor(n + 0.5);
+            if (tv[i].v > 0 && fabs(n - r) > 1e-9 * (r > 1 ? r : 1)) {
+                gms_loc loc = sym_loc(sc, tv[i].name);
+                gms_diag_warn_at(sc->d, loc, "%s = %.17g is not a multiple of deltaT = %.17g: rounded to %.17g s (%.0f steps)",
+                                 tv[i].name, tv[i].v, p->h, (r > 0 ? r : 1) * p->h, r > 0 ? r : 1);
+            }
+        }
+    }
     if (gms_pp_param_string(sc->pp, "Title", p->title, sizeof p->title) != 1) {
         const char *base = strrchr(sc->path, '/');
         snprintf(p->title, sizeof p->title, "%s", base ? base + 1 : sc->path);
@@ -1001,7 +1021,7 @@ static int link_all(gms_scenario *sc)
                              gms_body_name(sim, id));
         if ((b->has_mass || b->has_J) && !b->mprop) {
             gms_diag_error_at(sc->d, b->has_mass ? b->mass_loc : b->inertia_loc,
-                              "Mass and Inertia need an Mprop summation element before them");
+                              "Mass and Inertia need an Mprop summation element for this body");
             bad = 1;
         }
         if (b->mprop) {
@@ -1057,6 +1077,13 @@ static int link_all(gms_scenario *sc)
         ev.kind = e->kind;
         ev.once = 1;
         ev.time = e->after ? sc->par.t0 + e->time : e->time;
+        if (e->kind == GMS_EVENT_AT) {
+            double n = (ev.time - sc->par.t0) / sc->par.h, r = floor(n + 0.5);
+            if (fabs(n - r) > 1e-9 * (fabs(r) > 1 ? fabs(r) : 1))
+                gms_diag_warn_at(sc->d, e->loc, "event time is not on the step grid: it fires at the nearest step, "
+                                 "t = %.17g", sc->par.t0 + r * sc->par.h);
+            if (r < 0) gms_diag_warn_at(sc->d, e->loc, "event time is before TimeIC: it never fires");
+        }
         ev.action = e->act;
         if (e->body.name && (ev.action.body = body_of(sc, &e->body)) < 0) bad = 1;
         if (e->body2.name && (ev.action.body2 = body_of(sc, &e->body2)) < 0) bad = 1;
