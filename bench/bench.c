@@ -136,9 +136,12 @@ static void cpu_model(char *buf, size_t n)
 /* ======================================================== options */
 static struct {
     int quick, reps, max_n, no_doc;
+    unsigned only;             /* bit k: run section k (0 = all) */
     double target;             /* seconds per timed measurement */
     const char *example, *doc;
-} opt = {0, 5, 1000000, 0, 0.25, "examples/rendezvous.sim", "docs/benchmarks.md"};
+} opt = {0, 5, 1000000, 0, 0, 0.25, "examples/rendezvous.sim", "docs/benchmarks.md"};
+
+static int run_section(int k) { return !opt.only || (opt.only >> k & 1u); }
 
 /* ============================================= 1. many bodies: data */
 #define MB_H 1.0                    /* s */
@@ -430,6 +433,7 @@ typedef struct mb_row {
     int n, method;
     double fw_ns, ref_ns, ratio;   /* medians; ratio = median of pair ratios */
     double setup_s;                /* body creation + link */
+    double first_s;                /* the first step (starts Cowell histories) */
     double maxdr, maxr;            /* max |r_fw - r_ref|, max |r| */
     int64_t steps;                 /* per repetition */
     double mem_b;                  /* RSS growth per body after the ring is touched */
@@ -457,7 +461,10 @@ static mb_row mb_case(int n, int method)
      * touch every ring entry (calloc'd pages count once touched); the
      * last few calibrate the step count */
     const int warm = GMS_RING + 3;
-    fw_steps(sim, warm - 3);
+    t = now_s();
+    fw_steps(sim, 1);
+    row.first_s = now_s() - t;
+    fw_steps(sim, warm - 4);
     t = now_s();
     fw_steps(sim, 3);
     double per = (now_s() - t) / 3;
@@ -504,14 +511,14 @@ static mb_row mb_case(int n, int method)
 
 static void mb_print_header(void)
 {
-    printf("%-9s %-12s %12s %12s %7s %10s %9s %9s %13s\n", "N", "method", "gms ns/b-s", "ref ns/b-s", "ratio",
-           "steps/rep", "setup s", "B/body", "max|dr| ft");
+    printf("%-9s %-12s %12s %12s %7s %10s %9s %9s %8s %11s\n", "N", "method", "gms ns/b-s", "ref ns/b-s", "ratio",
+           "steps/rep", "setup s", "1st st s", "B/body", "max|dr| ft");
 }
 
 static void mb_print(const mb_row *r)
 {
-    printf("%-9d %-12s %12.2f %12.2f %7.2f %10lld %9.3f %9.0f %13.3g\n", r->n, gms_integ_name(r->method), r->fw_ns,
-           r->ref_ns, r->ratio, (long long)r->steps, r->setup_s, r->mem_b, r->maxdr);
+    printf("%-9d %-12s %12.2f %12.2f %7.2f %10lld %9.3f %9.3f %8.0f %11.3g\n", r->n, gms_integ_name(r->method),
+           r->fw_ns, r->ref_ns, r->ratio, (long long)r->steps, r->setup_s, r->first_s, r->mem_b, r->maxdr);
     fflush(stdout);
 }
 
@@ -850,7 +857,7 @@ static void bench_section8(void)
     if (!mkdtemp(tmpl)) die("mkdtemp failed");
     char outdir[4200];
     snprintf(outdir, sizeof outdir, "%s/run", tmpl);
-    double us[64], xr[64], us2[64], xr2[64];
+    double us[64], us2[64];
     gms_run_result res;
     memset(&res, 0, sizeof res);
     for (int k = 0; k < opt.reps; k++) {
@@ -868,7 +875,6 @@ static void bench_section8(void)
         if (gms_run(sim, &o, &res)) die("gms_run: %s", res.msg);
         double wall = now_s() - t;
         us[k] = 1e6 * wall / (double)res.steps;
-        xr[k] = (res.t_end - p->t0) / wall;
         g_s8.nbody = gms_body_count(sim);
         g_s8.nmodel = gms_model_count(sim);
         g_s8.h = p->h;
@@ -884,15 +890,15 @@ static void bench_section8(void)
         fw_steps(sim, res.steps);
         wall = now_s() - t;
         us2[k] = 1e6 * wall / (double)res.steps;
-        xr2[k] = (double)res.steps * p->h / wall;
         gms_scenario_free(sc);
     }
     rmdir(tmpl);
     g_s8.with_models = wm;
+    /* x real time from the median step cost, so the two columns agree */
     g_s8.us_run = median(us, opt.reps);
-    g_s8.xrt_run = median(xr, opt.reps);
+    g_s8.xrt_run = 1e6 * g_s8.h / g_s8.us_run;
     g_s8.us_step = median(us2, opt.reps);
-    g_s8.xrt_step = median(xr2, opt.reps);
+    g_s8.xrt_step = 1e6 * g_s8.h / g_s8.us_step;
     g_s8.unit_run = g_unit_ns > 0 ? 1e3 * g_s8.us_run / g_unit_ns : 0;
     if (!wm)
         printf("   NOTE: OrbRCS/Radar/OrbDAP/OrbGuid are not in this build's model table: measured the file\n"
@@ -984,12 +990,12 @@ static void write_doc_section(void)
        np, cpu, opt.reps);
 
     md("### 1. Many bodies (zero-mass LEO particles, J2, h = %g s)\n\n", MB_H);
-    md("| N | method | gms ns/body-step | reference ns/body-step | ratio | steps/rep | setup (add+link) s | RSS B/body | max \\|dr\\| ft |\n");
-    md("|---:|---|---:|---:|---:|---:|---:|---:|---:|\n");
+    md("| N | method | gms ns/body-step | reference ns/body-step | ratio | steps/rep | setup (add+link) s | first step s | RSS B/body | max \\|dr\\| ft |\n");
+    md("|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for (int i = 0; i < g_nmb; i++) {
         const mb_row *r = &g_mb[i];
-        md("| %d | %s | %.2f | %.2f | %.2f | %lld | %.3f | %.0f | %.3g |\n", r->n, gms_integ_name(r->method), r->fw_ns,
-           r->ref_ns, r->ratio, (long long)r->steps, r->setup_s, r->mem_b, r->maxdr);
+        md("| %d | %s | %.2f | %.2f | %.2f | %lld | %.3f | %.3f | %.0f | %.3g |\n", r->n, gms_integ_name(r->method),
+           r->fw_ns, r->ref_ns, r->ratio, (long long)r->steps, r->setup_s, r->first_s, r->mem_b, r->maxdr);
     }
     md("\nRatio over N per method (target <= 1.5x, flat within +-25%%):\n\n");
     md("| method |");
@@ -1106,11 +1112,18 @@ int main(int argc, char **argv)
             opt.doc = argv[++i];
         } else if (!strcmp(a, "--no-doc")) {
             opt.no_doc = 1;
+        } else if (!strcmp(a, "--only") && i + 1 < argc) {
+            for (const char *c = argv[++i]; *c; c++)
+                if (*c >= '1' && *c <= '4') opt.only |= 1u << (*c - '0');
+            opt.no_doc = 1;   /* a partial run does not overwrite the document */
         } else {
             fprintf(stderr,
-                    "usage: %s [--quick] [--max-n N] [--reps R] [--target SEC] [--example PATH] [--doc PATH | --no-doc]\n"
+                    "usage: %s [--quick] [--max-n N] [--reps R] [--target SEC] [--only 1234] [--example PATH]\n"
+                    "          [--doc PATH | --no-doc]\n"
                     "  --quick      3 repetitions, N up to 10^5, 0.1 s per measurement\n"
-                    "  --max-n N    largest particle count (default 10^6)\n",
+                    "  --max-n N    largest particle count (default 10^6)\n"
+                    "  --target S   seconds per timed measurement (default 0.25)\n"
+                    "  --only 23    run only these sections (implies --no-doc)\n",
                     argv[0]);
             return 2;
         }
@@ -1123,10 +1136,10 @@ int main(int argc, char **argv)
     printf("gms %s benchmarks: nproc %ld, CPU %s; medians of %d, ~%.2f s per measurement\n", GMS_VERSION, np, cpu,
            opt.reps, opt.target);
     double t = now_s();
-    bench_many();
-    bench_6dof();
-    bench_section8();
-    bench_load();
+    if (run_section(1)) bench_many();
+    if (run_section(2)) bench_6dof();
+    if (run_section(3)) bench_section8();
+    if (run_section(4)) bench_load();
 
     printf("\n5. The paper: 17 ms per body per step (trapezoidal) on a VAX 11/780\n");
     for (int k = 0; k < g_nmb_n; k++) {

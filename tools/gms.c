@@ -42,15 +42,15 @@ static void usage(FILE *f)
 }
 
 typedef struct summary {
-    char lines[64][256];
+    char lines[64][320];
     int n, dropped;
-    int quiet;
+    double t0;
 } summary;
 
 static void on_log(void *ctx, double t, const char *msg)
 {
     summary *s = ctx;
-    if (s->n < 64) snprintf(s->lines[s->n++], sizeof s->lines[0], "%12.3f  %s", t, msg);
+    if (s->n < 64) snprintf(s->lines[s->n++], sizeof s->lines[0], "T+%10.2f s  %s", t - s->t0, msg);
     else s->dropped++;
 }
 
@@ -201,6 +201,7 @@ int main(int argc, char **argv)
     const gms_params *p = gms_scenario_params(sc);
     summary sum;
     memset(&sum, 0, sizeof sum);
+    sum.t0 = p->t0;
     gms_run_opts o;
     memset(&o, 0, sizeof o);
     o.outdir = out;
@@ -225,7 +226,7 @@ int main(int argc, char **argv)
         printf("  wall time %.3f s: %.4g x real time, %.3g us per step\n", res.wall, (res.t_end - p->t0) / res.wall,
                1e6 * res.wall / (double)(res.steps ? res.steps : 1));
     if (sum.n) {
-        printf("  events:\n");
+        printf("  events (T+ = time since TimeIC):\n");
         for (int i = 0; i < sum.n; i++) printf("  %s\n", sum.lines[i]);
         if (sum.dropped) printf("  ... %d more in %s/events.log\n", sum.dropped, out);
     }

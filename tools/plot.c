@@ -206,17 +206,18 @@ int gms_plot_main(const char *dir)
         char sc[4096];
         snprintf(sc, sizeof sc,
                  "set output 'approach.png'\nset title 'Approach of \"%s\" in the LVLH frame of \"%s\"'\n"
-                 "set xlabel 'V-bar (ft or m, + ahead of the target)'\nset ylabel 'R-bar up (+ away from Earth)'\n"
-                 "set size ratio -1\nplot 'plot_rel.dat' u 2:3 w l lw 2 t 'vehicle', '< echo 0 0' u 1:2 w p pt 7 ps 2 t 'target'\n"
-                 "set size noratio\nset output 'range.png'\nset title 'Range and range rate'\nset xlabel 'time (s)'\n"
-                 "set ylabel 'range'\nset y2label 'range rate'\nset y2tics\nset ytics nomirror\n"
+                 "set xlabel 'V-bar (+ ahead of the target; length unit of the scenario)'\n"
+                 "set ylabel 'R-bar up (+ away from Earth; scale differs from V-bar)'\nset key bottom right\n"
+                 "plot 'plot_rel.dat' u 2:3 w l lw 2 t 'vehicle CG', '< echo 0 0' u 1:2 w p pt 7 ps 2 t 'target'\n"
+                 "set key top right\nset output 'range.png'\nset title 'Range and range rate'\nset xlabel 'time (s)'\n"
+                 "set ylabel 'range (CG to CG)'\nset y2label 'range rate'\nset y2tics\nset ytics nomirror\n"
                  "plot 'plot_rel.dat' u 1:5 w l lw 2 t 'range', '' u 1:6 axes x1y2 w l t 'range rate'\n"
                  "unset y2tics\nunset y2label\nset ytics mirror\n"
-                 "set output 'profile.png'\nset title 'Range rate against range'\nset xlabel 'range'\n"
-                 "set ylabel 'closing rate (-range rate)'\nset logscale xy\nset xrange [1:*]\n"
+                 "set output 'profile.png'\nset title 'Closing rate against range (log-log)'\nset xlabel 'range (CG to CG)'\n"
+                 "set ylabel 'closing rate (-range rate)'\nset logscale xy\nset xrange [1:*]\nset yrange [0.01:20]\n"
                  "plot 'plot_rel.dat' u 5:(-$6 > 0 ? -$6 : 1/0) w l lw 2 t 'flown', "
                  "[1:*] (x/1000 > 0.1 ? x/1000 : 0.1) w l dt 2 lw 2 t 'profile: range/1000, floor 0.1'\n"
-                 "unset logscale\nset xrange [*:*]\n",
+                 "unset logscale\nset xrange [*:*]\nset yrange [*:*]\n",
                  S[iv].name, S[it].name);
         if (gnuplot(dir, sc)) rc = 1;
         else drawn += 3;

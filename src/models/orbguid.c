@@ -2,6 +2,8 @@
  * OrbGuid OrbDAP "dap" Radar "radar" [OrbRCS "rcs"]           (controller)
  *
  * Proximity-operations guidance and the docking mechanism (models.md).
+ * Defaults below are in L = 1 ft (0.3048 m when the scenario is SI); every
+ * parameter is a symbol that overrides its default.
  *
  * Knowledge.  The vehicle's own state and attitude are known (perfect
  * navigation: gms_body_state of the vehicle, the transformation processor
@@ -53,15 +55,17 @@
  * a translation command has one duration for all axes.
  * Phases (logged, printed; output "phase"):
  *   0 acquire     track the target: at least GuidAcqTime 30 s for the filter,
- *                 and until the autopilot's attitude error is below
- *                 GuidAcqAttitude 3 deg (0.0524 rad), at most GuidAcqTimeMax
- *                 600 s
+ *                 and until the autopilot's attitude error is below its
+ *                 deadband + GuidAcqAttitude 3 deg (0.0524 rad), at most
+ *                 GuidAcqTimeMax 600 s
  *   1 approach    glideslope; DAP track: the port axis at the target,
  *                 direction from the port to the estimated docking point
  *   2 final       rho <= GuidFinalRange 150 L: DAP LVLH hold with the port
  *                 axis along +V-bar; c floored at GuidMinRate to contact
  *   3 docked      captured (or attached by an event): no translation, LVLH
- *                 hold of the current attitude
+ *                 hold of the current attitude; when released, it departs
+ *                 to the commanded range (mode 1, 2, hold_range), else
+ *                 backs off to GuidRetreatRange and holds
  *   4 stationkeep hold at rho_g (GuidStopRange > 0, command mode 1, or
  *                 GuidRetreatRange 30 L after a failed capture)
  *   5 depart      back away to GuidDepartRange 300 L, then stationkeep
@@ -115,7 +119,8 @@ typedef struct guid {
     double port_s[3], axis_s[3], offset[3];
     int has_offset;
     /* parameters */
-    double gdt, acq_time, acq_att, acq_max, tau_gs, c_min, c_max, r_final, stop_range, retreat_range, depart_range, depart_rate;
+    double gdt, acq_time, acq_att, acq_max, tau_gs, c_min, c_max, r_final;
+    double stop_range, retreat_range, depart_range, depart_rate;
     double hold_tau, lat_gain, lat_tau_min, lat_tau_max, db_min, db_frac;
     double cap_cmin, cap_cmax, cap_lat, contact_radius;
     double f_acc, f_thr, f_rfrac, f_rmin, f_ang, f_vfrac, f_vmin, f_angr, f_gate;
@@ -131,18 +136,17 @@ typedef struct guid {
     /* guidance */
     int phase, goal, att_mode, final_att;
     double rho_goal, t_phase, t_next_g;
-    long ncycle;
     qcmd q[MAXQ];
     int nq, iq, fed_zero;
     /* the last guidance cycle, for print and outputs */
-    double e_l[3], ed_l[3], vdes[3], dvreq[3], dvb[3];
+    double e_l[3], ed_l[3], vdes[3], dvb[3];
     int pcmd[3];
     double pdur[3];
     /* bookkeeping */
     double imp_prev[3], dv, prop0;
     /* mechanism */
     double prev_axial;
-    int mech_armed, docked, contact, failed;
+    int docked, contact, failed;
     double c_time, c_closing, c_lateral;
     /* outputs */
     double o_range, o_rrate, o_phase, o_lat, o_closing, o_dv, o_prop, o_docked;
@@ -458,7 +462,8 @@ static int kf_update(guid *g, int o, const double z[3], const double Rm[9], int 
     memcpy(Pr, P + 6 * o, sizeof Pr);
     for (int r = 0; r < 6; r++) {
         x[r] += K[3 * r] * nu[0] + K[3 * r + 1] * nu[1] + K[3 * r + 2] * nu[2];
-        for (int s = 0; s < 6; s++) P[6 * r + s] -= K[3 * r] * Pr[s] + K[3 * r + 1] * Pr[6 + s] + K[3 * r + 2] * Pr[12 + s];
+        for (int s = 0; s < 6; s++)
+            P[6 * r + s] -= K[3 * r] * Pr[s] + K[3 * r + 1] * Pr[6 + s] + K[3 * r + 2] * Pr[12 + s];
     }
     for (int r = 0; r < 6; r++)
         for (int s = r + 1; s < 6; s++) P[6 * r + s] = P[6 * s + r] = 0.5 * (P[6 * r + s] + P[6 * s + r]);
@@ -745,7 +750,6 @@ static int guidance_cycle(gms_model *m, own *o, double t)
     own_attitude(g, o);
     gms_sim *sim = gms_model_sim(m);
     int rc;
-    g->ncycle++;
     g->nq = g->iq = 0;
     memset(g->pcmd, 0, sizeof g->pcmd);
     if (g->phase == PH_OFF) return 0;
@@ -758,9 +762,12 @@ static int guidance_cycle(gms_model *m, own *o, double t)
         return 0;
     }
     if (g->phase == PH_DOCKED) {
-        /* released: depart unless told otherwise */
-        g->goal = GOAL_RANGE;
-        g->rho_goal = g->depart_range;
+        /* released: follow a commanded departure or hold; never re-dock on
+         * our own, back off to the retreat range instead */
+        if (g->goal != GOAL_RANGE) {
+            g->goal = GOAL_RANGE;
+            g->rho_goal = g->retreat_range;
+        }
         set_phase(m, PH_DEPART, "released");
     }
     if (!g->have_est) return 0;
@@ -808,7 +815,7 @@ static int guidance_cycle(gms_model *m, own *o, double t)
          * (translating along body axes while far off wastes propellant) */
         double ae[3], re[3], dbd, rld;
         gms_orbdap_errors(g->dap, ae, re, &dbd, &rld);
-        int pointed = gms_v3_norm(ae) <= g->acq_att || t - g->t_first_valid >= g->acq_max;
+        int pointed = gms_v3_norm(ae) <= g->acq_att + dbd || t - g->t_first_valid >= g->acq_max;
         if (t - g->t_first_valid < g->acq_time || g->nupd < 20 || !pointed) return 0;
         if (g->goal == GOAL_DOCK) set_phase(m, rho <= g->r_final ? PH_FINAL : PH_APPROACH, "target acquired");
         else set_phase(m, PH_HOLD, "target acquired");
@@ -832,7 +839,6 @@ static int guidance_cycle(gms_model *m, own *o, double t)
     double Tg = g->kguid * g->T_dap, dvL[3], dvT[3], dvB[3], C_TL[9];
     for (int i = 0; i < 3; i++) dvL[i] = vdes[i] - edL[i] - 0.5 * Tg * anat[i];
     memcpy(g->vdes, vdes, sizeof vdes);
-    memcpy(g->dvreq, dvL, sizeof dvL);
     gms_m3_transpose(C_TL, C_LT);
     gms_m3_vec(dvT, C_TL, dvL);
     gms_m3_vec(dvB, o->C_BT, dvT);
@@ -967,9 +973,9 @@ static void guid_print(gms_model *m, FILE *out)
     guid *g = G(m);
     const char *lu = g->L == 1 ? "ft" : "m";
     static const char *const dm[] = {"free", "inertial", "LVLH", "track"};
-    fprintf(out, "  phase %s, goal %s%s, autopilot %s, estimate %s (%d updates)\n",
-            g->phase >= 0 && g->phase < PH_COUNT ? phase_name[g->phase] : "?",
-            g->goal == GOAL_DOCK ? "dock" : "range", g->goal == GOAL_RANGE ? "" : "",
+    fprintf(out, "  phase %s since t = %.3f, goal %s, autopilot %s, estimate %s (%d radar updates)\n",
+            g->phase >= 0 && g->phase < PH_COUNT ? phase_name[g->phase] : "?", g->t_phase,
+            g->goal == GOAL_DOCK ? "dock" : g->goal == GOAL_RANGE ? "range" : "off",
             g->att_mode >= 0 && g->att_mode <= 3 ? dm[g->att_mode] : "?", g->have_est ? "valid" : "none", g->nupd);
     if (g->goal == GOAL_RANGE) fprintf(out, "  stationkeeping range %.2f %s\n", g->rho_goal, lu);
     fprintf(out, "  estimated port - docking point (LVLH) %.3f %.3f %.3f %s, rate %.4f %.4f %.4f %s/s\n", g->e_l[0],
