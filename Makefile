@@ -58,11 +58,13 @@ $(BUILD)/tests/%: $(BUILD)/tests/%.o $(TSOBJ) $(LIB)
 
 # the README's test command: every unit and end-to-end test, then the same
 # suite under ASan+UBSan, then the exported-symbol check.
-test: deps check-test
-	$(MAKE) asan
+# (the plain build runs last, so its totals are the closing line)
+test: deps
 	$(MAKE) symbols
 	$(MAKE) memcheck
 	$(MAKE) fuzz-ci
+	$(MAKE) asan
+	$(MAKE) check-test
 
 # valgrind memcheck on a short run of every example: no leaks, no invalid access
 memcheck: $(BUILD)/gms

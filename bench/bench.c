@@ -517,8 +517,10 @@ static void mb_print_header(void)
 
 static void mb_print(const mb_row *r)
 {
-    printf("%-9d %-12s %12.2f %12.2f %7.2f %10lld %9.3f %9.3f %8.0f %11.3g\n", r->n, gms_integ_name(r->method),
-           r->fw_ns, r->ref_ns, r->ratio, (long long)r->steps, r->setup_s, r->first_s, r->mem_b, r->maxdr);
+    char mem[32] = "-";   /* page granularity: meaningful from 10^5 bodies */
+    if (r->n >= 100000) snprintf(mem, sizeof mem, "%.0f", r->mem_b);
+    printf("%-9d %-12s %12.2f %12.2f %7.2f %10lld %9.3f %9.3f %8s %11.3g\n", r->n, gms_integ_name(r->method),
+           r->fw_ns, r->ref_ns, r->ratio, (long long)r->steps, r->setup_s, r->first_s, mem, r->maxdr);
     fflush(stdout);
 }
 
@@ -994,8 +996,10 @@ static void write_doc_section(void)
     md("|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for (int i = 0; i < g_nmb; i++) {
         const mb_row *r = &g_mb[i];
-        md("| %d | %s | %.2f | %.2f | %.2f | %lld | %.3f | %.3f | %.0f | %.3g |\n", r->n, gms_integ_name(r->method),
-           r->fw_ns, r->ref_ns, r->ratio, (long long)r->steps, r->setup_s, r->first_s, r->mem_b, r->maxdr);
+        char mem[32] = "-";
+        if (r->n >= 100000) snprintf(mem, sizeof mem, "%.0f", r->mem_b);
+        md("| %d | %s | %.2f | %.2f | %.2f | %lld | %.3f | %.3f | %s | %.3g |\n", r->n, gms_integ_name(r->method),
+           r->fw_ns, r->ref_ns, r->ratio, (long long)r->steps, r->setup_s, r->first_s, mem, r->maxdr);
     }
     md("\nRatio over N per method (target <= 1.5x, flat within +-25%%):\n\n");
     md("| method |");

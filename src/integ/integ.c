@@ -415,36 +415,47 @@ int gms_integ_start_(gms_sim *sim, int b)
  * independent of each other, so a run of them is one tight loop over
  * contiguous slots, the gravity transform evaluated once per stage time.
  *
- * Each method has its own loop, and the field of degree <= 2 is computed
- * inline: the same operations in the same order as gms_gravity_T_
- * (gms_xf_point, the closed form of gms_gravity_accel, gms_m3_tvec), so the
- * results are bit-identical to the generic path's, without five calls into
- * other files per derivative (they were a third of the run time). */
+ * Each method has its own loop, and the field is computed inline: the same
+ * operations in the same order as gms_gravity_T_ (gms_xf_point, the closed
+ * form of gms_gravity_accel for degree <= 2, gms_m3_tvec), so the results
+ * are bit-identical to the generic path's, without five calls into other
+ * files per derivative (they were a third of the run time).  Degree > 2
+ * calls gms_gravity_accel for the recurrences. */
+/* the field of a run: fixed while it runs, so each loop is compiled once
+ * per kind (no test, no call and no reload of the rotation per body) */
+enum { FIELD_OFF, FIELD_POINT, FIELD_J2, FIELD_ZONAL };
 typedef struct fast_field {
     gms_sim *sim;
-    int on, deg;      /* deg > 2: gravity.c's general recurrences */
+    int kind;         /* FIELD_* */
     double mu, kj;    /* kj = 1.5 J2 R^2, gravity.c's leading factors */
 } fast_field;
 
 static void fast_field_init(fast_field *f, gms_sim *sim, int on)
 {
     f->sim = sim;
-    f->on = on;
-    f->deg = sim->grav_degree;
+    f->kind = !on ? FIELD_OFF : sim->grav_degree > 2 ? FIELD_ZONAL : sim->grav_degree == 2 ? FIELD_J2 : FIELD_POINT;
     f->mu = sim->grav_mu;
     f->kj = 1.5 * sim->grav_J[2] * sim->grav_re * sim->grav_re;
 }
 
-/* acceleration in the Tstate axes at Tstate position r; G = geographic
- * <- Tstate at the stage time */
-static inline void fast_accel(const fast_field *f, const gms_xf *G, const double r[3], double a[3])
+/* the part of a transform value the field uses: geographic <- Tstate */
+typedef struct fast_rot {
+    double M[9], d[3];
+} fast_rot;
+
+static inline fast_rot fast_rot_of(const gms_xf *x)
 {
-    if (!f->on) {
+    fast_rot r;
+    memcpy(r.M, x->M, sizeof r.M);
+    memcpy(r.d, x->d, sizeof r.d);
+    return r;
+}
+
+/* acceleration in the Tstate axes at Tstate position r */
+static inline void fast_accel(const fast_field *f, int kind, const fast_rot *G, const double r[3], double a[3])
+{
+    if (kind == FIELD_OFF) {
         a[0] = a[1] = a[2] = 0;
-        return;
-    }
-    if (f->deg > 2) {
-        gms_gravity_T_(f->sim, G, r, a);
         return;
     }
     const double *M = G->M;
@@ -453,18 +464,29 @@ static inline void fast_accel(const fast_field *f, const gms_xf *G, const double
     double x = M[0] * p0 + M[1] * p1 + M[2] * p2;
     double y = M[3] * p0 + M[4] * p1 + M[5] * p2;
     double z = M[6] * p0 + M[7] * p1 + M[8] * p2;
-    /* point mass, then J2 (gravity.c) */
-    double r2 = x * x + y * y + z * z;
-    double rn = sqrt(r2), ir = 1.0 / rn, ir3 = ir * ir * ir;
-    double g = -f->mu * ir3;
-    double gx = g * x, gy = g * y, gz = g * z;
-    if (f->deg == 2) {
-        double u = z * ir;
-        double k = f->kj * ir * ir;
-        double c = g * k * (1 - 5 * u * u);
-        gx += c * x;
-        gy += c * y;
-        gz += c * z + 2 * g * k * z;
+    double gx, gy, gz;
+    if (kind == FIELD_ZONAL) {
+        double rg[3] = {x, y, z}, ag[3];
+        gms_gravity_accel(f->sim, rg, ag);
+        gx = ag[0];
+        gy = ag[1];
+        gz = ag[2];
+    } else {
+        /* point mass, then J2 (gravity.c) */
+        double r2 = x * x + y * y + z * z;
+        double rn = sqrt(r2), ir = 1.0 / rn, ir3 = ir * ir * ir;
+        double g = -f->mu * ir3;
+        gx = g * x;
+        gy = g * y;
+        gz = g * z;
+        if (kind == FIELD_J2) {
+            double u = z * ir;
+            double k = f->kj * ir * ir;
+            double c = g * k * (1 - 5 * u * u);
+            gx += c * x;
+            gy += c * y;
+            gz += c * z + 2 * g * k * z;
+        }
     }
     /* back to the Tstate axes: M^T a */
     a[0] = M[0] * gx + M[3] * gy + M[6] * gz;
@@ -485,16 +507,19 @@ static int fast_fault(gms_sim *sim, int s, double t)
 }
 
 /* Each loop: the S0 derivative goes into ring[0] (the history every method
- * keeps), the new state into the oldest ring entry.  r, v are read into
- * locals first: the compiler cannot know the ring entries do not alias. */
-static int fast_rect(gms_sim *sim, const fast_field *f, const gms_xf G[3], const gms_prun *run, double t, double h)
+ * keeps), the new state into the oldest ring entry.  The rotations, r and
+ * v are copied into locals first: the compiler cannot know that the ring
+ * entries alias neither them nor each other. */
+static inline int rect_loop(gms_sim *sim, const fast_field *f, const int kind, const gms_xf G[3], const gms_prun *run,
+                            double t, double h)
 {
+    const fast_rot G0 = fast_rot_of(&G[0]);
     for (int i = 0; i < run->n; i++) {
         int s = run->slot0 + i;
         double *T0 = TR(sim, 0, s), *T1 = TR(sim, GMS_RING - 1, s);
         double r[3] = {T0[0], T0[1], T0[2]}, v[3] = {T0[3], T0[4], T0[5]}, a0[3];
         double r1[3], v1[3];
-        fast_accel(f, &G[0], r, a0);
+        fast_accel(f, kind, &G0, r, a0);
         for (int q = 0; q < 3; q++) {
             r1[q] = r[q] + h * v[q];
             v1[q] = v[q] + h * a0[q];
@@ -509,20 +534,22 @@ static int fast_rect(gms_sim *sim, const fast_field *f, const gms_xf G[3], const
     return 0;
 }
 
-static int fast_trap(gms_sim *sim, const fast_field *f, const gms_xf G[3], const gms_prun *run, double t, double h)
+static inline int trap_loop(gms_sim *sim, const fast_field *f, const int kind, const gms_xf G[3], const gms_prun *run,
+                            double t, double h)
 {
+    const fast_rot G0 = fast_rot_of(&G[0]), G2 = fast_rot_of(&G[2]);
     const double c = 0.5 * h;
     for (int i = 0; i < run->n; i++) {
         int s = run->slot0 + i;
         double *T0 = TR(sim, 0, s), *T1 = TR(sim, GMS_RING - 1, s);
         double r[3] = {T0[0], T0[1], T0[2]}, v[3] = {T0[3], T0[4], T0[5]}, a0[3], a3[3], r3[3], v3[3];
-        fast_accel(f, &G[0], r, a0);
+        fast_accel(f, kind, &G0, r, a0);
         for (int q = 0; q < 3; q++) {
             T0[6 + q] = a0[q];
             r3[q] = r[q] + h * v[q];
             v3[q] = v[q] + h * a0[q];
         }
-        fast_accel(f, &G[2], r3, a3);
+        fast_accel(f, kind, &G2, r3, a3);
         double r1[3], v1[3];
         for (int q = 0; q < 3; q++) {
             r1[q] = r[q] + c * (v[q] + v3[q]);
@@ -537,31 +564,33 @@ static int fast_trap(gms_sim *sim, const fast_field *f, const gms_xf G[3], const
     return 0;
 }
 
-static int fast_rk4(gms_sim *sim, const fast_field *f, const gms_xf G[3], const gms_prun *run, double t, double h)
+static inline int rk4_loop(gms_sim *sim, const fast_field *f, const int kind, const gms_xf G[3], const gms_prun *run,
+                           double t, double h)
 {
+    const fast_rot G0 = fast_rot_of(&G[0]), G1 = fast_rot_of(&G[1]), G2 = fast_rot_of(&G[2]);
     const double c = 0.5 * h, h6 = h / 6;
     for (int i = 0; i < run->n; i++) {
         int s = run->slot0 + i;
         double *T0 = TR(sim, 0, s), *T1 = TR(sim, GMS_RING - 1, s);
         double r[3] = {T0[0], T0[1], T0[2]}, v[3] = {T0[3], T0[4], T0[5]};
         double a0[3], a1[3], a2[3], a3[3], r1[3], v1[3], r2[3], v2[3], r3[3], v3[3];
-        fast_accel(f, &G[0], r, a0);
+        fast_accel(f, kind, &G0, r, a0);
         for (int q = 0; q < 3; q++) {
             T0[6 + q] = a0[q];
             r1[q] = r[q] + c * v[q];
             v1[q] = v[q] + c * a0[q];
         }
-        fast_accel(f, &G[1], r1, a1);
+        fast_accel(f, kind, &G1, r1, a1);
         for (int q = 0; q < 3; q++) {
             r2[q] = r[q] + c * v1[q];
             v2[q] = v[q] + c * a1[q];
         }
-        fast_accel(f, &G[1], r2, a2);
+        fast_accel(f, kind, &G1, r2, a2);
         for (int q = 0; q < 3; q++) {
             r3[q] = r[q] + h * v2[q];
             v3[q] = v[q] + h * a2[q];
         }
-        fast_accel(f, &G[2], r3, a3);
+        fast_accel(f, kind, &G2, r3, a3);
         double rn[3], vn[3];
         for (int q = 0; q < 3; q++) {
             rn[q] = r[q] + h6 * (v[q] + 2 * v1[q] + 2 * v2[q] + v3[q]);
@@ -579,8 +608,10 @@ static int fast_rk4(gms_sim *sim, const fast_field *f, const gms_xf G[3], const 
 /* Stoermer predictor and Cowell corrector for r, Adams-Moulton for v (the
  * Adams-Bashforth velocity prediction is not needed: the field depends on
  * position only) */
-static int fast_cowell(gms_sim *sim, const fast_field *f, const gms_xf G[3], const gms_prun *run, double t, double h)
+static inline int cowell_loop(gms_sim *sim, const fast_field *f, const int kind, const gms_xf G[3],
+                              const gms_prun *run, double t, double h)
 {
+    const fast_rot G0 = fast_rot_of(&G[0]), G2 = fast_rot_of(&G[2]);
     const double *ring[GMS_COWELL_K];
     for (int j = 0; j < GMS_COWELL_K; j++) ring[j] = sim->tring[j];
     for (int i = 0; i < run->n; i++) {
@@ -590,7 +621,7 @@ static int fast_cowell(gms_sim *sim, const fast_field *f, const gms_xf G[3], con
         const double *hT[GMS_COWELL_K];
         for (int j = 0; j < GMS_COWELL_K; j++) hT[j] = ring[j] + (size_t)s * GMS_TS + 6;
         double r[3] = {T0[0], T0[1], T0[2]}, v[3] = {T0[3], T0[4], T0[5]}, a0[3], a3[3], y[3];
-        fast_accel(f, &G[0], r, a0);
+        fast_accel(f, kind, &G0, r, a0);
         T0[6] = a0[0];
         T0[7] = a0[1];
         T0[8] = a0[2];
@@ -599,7 +630,7 @@ static int fast_cowell(gms_sim *sim, const fast_field *f, const gms_xf G[3], con
             for (int j = 0; j < GMS_COWELL_K; j++) acc += ST[j] * hT[j][q];
             y[q] = 2 * r[q] - Tm1[q] + h * h * acc;
         }
-        fast_accel(f, &G[2], y, a3);
+        fast_accel(f, kind, &G2, y, a3);
         double rn[3], vn[3];
         for (int q = 0; q < 3; q++) {
             double ar = CO[0] * a3[q], av = AM[0] * a3[q];
@@ -619,6 +650,33 @@ static int fast_cowell(gms_sim *sim, const fast_field *f, const gms_xf G[3], con
     return 0;
 }
 
+/* one instance of a loop per field kind */
+#define FAST_KINDS(loop)                                                                                   \
+    switch (f->kind) {                                                                                     \
+    case FIELD_J2: return loop(sim, f, FIELD_J2, G, run, t, h);                                            \
+    case FIELD_POINT: return loop(sim, f, FIELD_POINT, G, run, t, h);                                      \
+    case FIELD_ZONAL: return loop(sim, f, FIELD_ZONAL, G, run, t, h);                                      \
+    default: return loop(sim, f, FIELD_OFF, G, run, t, h);                                                 \
+    }
+typedef int (*fast_loop_fn)(gms_sim *sim, const fast_field *f, const gms_xf G[3], const gms_prun *run, double t,
+                            double h);
+static int fast_rect(gms_sim *sim, const fast_field *f, const gms_xf G[3], const gms_prun *run, double t, double h)
+{
+    FAST_KINDS(rect_loop)
+}
+static int fast_trap(gms_sim *sim, const fast_field *f, const gms_xf G[3], const gms_prun *run, double t, double h)
+{
+    FAST_KINDS(trap_loop)
+}
+static int fast_rk4(gms_sim *sim, const fast_field *f, const gms_xf G[3], const gms_prun *run, double t, double h)
+{
+    FAST_KINDS(rk4_loop)
+}
+static int fast_cowell(gms_sim *sim, const fast_field *f, const gms_xf G[3], const gms_prun *run, double t, double h)
+{
+    FAST_KINDS(cowell_loop)
+}
+
 /* ---- Cowell histories of a particle run ----
  * gms_integ_start_ for particles, with the gravity transform evaluated once
  * per stage time for the whole run instead of once per body and stage (the
@@ -626,12 +684,13 @@ static int fast_cowell(gms_sim *sim, const fast_field *f, const gms_xf G[3], con
  * steps, the same operations, the same fault messages, the same body
  * order.  deriv_body for a particle is k = (v, a + 0, 0). */
 #define FAST_SUB_MAX 8
-typedef struct fast_start {
+typedef struct fast_start {   /* ~12 kB, on the stack: no allocation in a step */
     int sub, rk4;
     double t, h;
-    gms_xf Gs[GMS_COWELL_K - 1][FAST_SUB_MAX][3];   /* substep stage times */
-    gms_xf Gh[GMS_COWELL_K];                         /* t - j h; [0] = t */
+    fast_rot Gs[GMS_COWELL_K - 1][FAST_SUB_MAX][3];   /* substep stage times */
+    fast_rot Gh[GMS_COWELL_K];                         /* t - j h; [0] = t */
 } fast_start;
+
 
 static int fast_start_init(gms_sim *sim, const gms_prun *run, int gon, fast_start *S)
 {
@@ -649,22 +708,22 @@ static int fast_start_init(gms_sim *sim, const gms_prun *run, int gon, fast_star
             for (int i = 0; i < 3; i++) {
                 const gms_xf *g = gms_xform_eval(sim, run->xf_grav, tk + C_STAGE[st[i]] * hh);
                 if (!g) return GMS_ERUN;
-                S->Gs[j - 1][k][i] = *g;
+                S->Gs[j - 1][k][i] = fast_rot_of(g);
             }
         }
     for (int j = 0; j < GMS_COWELL_K; j++) {
         const gms_xf *g = gms_xform_eval(sim, run->xf_grav, t - j * h);
         if (!g) return GMS_ERUN;
-        S->Gh[j] = *g;
+        S->Gh[j] = fast_rot_of(g);
     }
     return 0;
 }
 
-static int fast_start_deriv(gms_sim *sim, const fast_field *f, const gms_xf *G, int b, double t, const double y[6],
-                            double k[6])
+static int fast_start_deriv(gms_sim *sim, const fast_field *f, const fast_rot *G, int b, double t,
+                            const double y[6], double k[6])
 {
     double a[3];
-    fast_accel(f, G, y, a);
+    fast_accel(f, f->kind, G, y, a);
     for (int q = 0; q < 3; q++) {
         k[q] = y[3 + q];
         k[3 + q] = a[q] + 0.0;
@@ -683,7 +742,7 @@ static int fast_start_body(gms_sim *sim, const fast_field *f, const fast_start *
     for (int j = 1; j < GMS_COWELL_K; j++) {
         for (int kk = 0; kk < sub; kk++) {
             double tk = t - (double)(j - 1) * h - (double)kk * h / sub, hh = -h / sub;
-            const gms_xf *G = S->Gs[j - 1][kk];
+            const fast_rot *G = S->Gs[j - 1][kk];
             double ys[6], out[6];
             if ((rc = fast_start_deriv(sim, f, &G[0], b, tk + C_STAGE[0] * hh, y, k[0]))) return rc;
             if (S->rk4) {
@@ -720,8 +779,8 @@ static int fast_start_body(gms_sim *sim, const fast_field *f, const fast_start *
  * keeps the generic start: its derivative also sums the (unused) moments. */
 static int fast_start_run(gms_sim *sim, const fast_field *f, const gms_prun *run)
 {
-    fast_start *S = NULL;
-    int rc = 0;
+    fast_start S;
+    int have = 0, rc = 0;
     for (int i = 0; i < run->n && !rc; i++) {
         int s = run->slot0 + i, b = sim->tslot_owner[s];
         const gms_body_rec *br = &sim->body[b];
@@ -730,20 +789,15 @@ static int fast_start_run(gms_sim *sim, const fast_field *f, const gms_prun *run
             rc = gms_integ_start_(sim, b);
             continue;
         }
-        if (!S) {
-            if (!(S = malloc(sizeof *S))) return gms_err_(sim, GMS_ENOMEM, "out of memory starting histories");
-            if ((rc = fast_start_init(sim, run, f->on, S))) break;
-        }
-        rc = fast_start_body(sim, f, S, s);
+        if (!have && (rc = fast_start_init(sim, run, f->kind != FIELD_OFF, &S))) break;
+        have = 1;
+        rc = fast_start_body(sim, f, &S, s);
     }
-    free(S);
     return rc;
 }
 
 /* one loop per method, called through the table (which also keeps each
  * loop a function of its own, compiled apart from the step) */
-typedef int (*fast_loop_fn)(gms_sim *sim, const fast_field *f, const gms_xf G[3], const gms_prun *run, double t,
-                            double h);
 static const fast_loop_fn fast_loop[GMS_INTEG_COUNT] = {fast_rect, fast_trap, fast_rk4, fast_cowell};
 
 static int advance_fast_run(gms_sim *sim, gms_prun *run, double t, double h)
@@ -751,12 +805,12 @@ static int advance_fast_run(gms_sim *sim, gms_prun *run, double t, double h)
     gms_xf G[3];
     const double cs[3] = {0.0, 0.5, 1.0};
     int gon = sim->grav_on && run->xf_grav >= 0;
-    if (gon)
-        for (int i = 0; i < 3; i++) {
-            const gms_xf *g = gms_xform_eval(sim, run->xf_grav, t + cs[i] * h);
-            if (!g) return GMS_ERUN;
-            G[i] = *g;
-        }
+    if (!gon) memset(G, 0, sizeof G);   /* no field: unused, but copied */
+    for (int i = 0; gon && i < 3; i++) {
+        const gms_xf *g = gms_xform_eval(sim, run->xf_grav, t + cs[i] * h);
+        if (!g) return GMS_ERUN;
+        G[i] = *g;
+    }
     const int m = run->tmethod;
     fast_field f;
     fast_field_init(&f, sim, gon);
