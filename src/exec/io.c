@@ -14,6 +14,7 @@
 #include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #define REC_TEXT  1
 #define REC_STATE 2
@@ -119,12 +120,25 @@ static int pending(const gms_io *io)
     return 0;
 }
 
+/* The I/O thread drains every 20 ms, or sooner when a ring fills past a
+ * quarter: the computation does not pay a wake-up (a system call) per
+ * record. */
 static void *io_main(void *arg)
 {
     gms_io *io = arg;
     for (;;) {
         pthread_mutex_lock(&io->mu);
         while (!io->stop && !pending(io)) pthread_cond_wait(&io->more, &io->mu);
+        if (!io->stop) {
+            struct timespec ts;
+            clock_gettime(CLOCK_REALTIME, &ts);
+            ts.tv_nsec += 20000000L;
+            if (ts.tv_nsec >= 1000000000L) {
+                ts.tv_sec++;
+                ts.tv_nsec -= 1000000000L;
+            }
+            pthread_cond_timedwait(&io->more, &io->mu, &ts);
+        }
         int stop = io->stop && !pending(io);
         pthread_mutex_unlock(&io->mu);
         if (stop) break;
@@ -215,9 +229,12 @@ static int put(gms_io *io, int ch, uint32_t type, const void *p, size_t n)
     ring_put(c, head, &h, sizeof h);
     ring_put(c, head + sizeof h, p, n);
     pthread_mutex_lock(&io->mu);
+    int was_empty = c->head == c->tail;
     c->head = head + need;
     int err = c->err;
-    pthread_cond_signal(&io->more);
+    /* wake the thread when it sleeps with nothing to do, or when a quarter
+     * of the ring is waiting */
+    if (was_empty || c->head - c->tail > c->cap / 4) pthread_cond_signal(&io->more);
     pthread_mutex_unlock(&io->mu);
     return err ? -1 : 0;
 }
