@@ -91,11 +91,8 @@ asan:
 symbols: $(LIB)
 	sh tests/check_symbols.sh $(LIB)
 
-# -Wno-maybe-uninitialized: gcc 12 at -O3 reports false positives in
-# src/body/link.c (body_handles) and src/integ/integ.c (gms_integ_advance_);
-# bench/bench.c itself builds clean without it.
 bench: $(LIB)
-	$(MAKE) BUILD=build-bench OPT="-O3 -g -Wno-maybe-uninitialized" build-bench/bench/bench
+	$(MAKE) BUILD=build-bench OPT="-O3 -g" build-bench/bench/bench
 	./build-bench/bench/bench
 
 $(BUILD)/bench/bench: $(BUILD)/bench/bench.o $(LIB)

@@ -114,14 +114,15 @@ static void md(const char *fmt, ...)
     }
 }
 
-static void cpu_model(char *buf, size_t n)
+/* a field of the first processor in /proc/cpuinfo ("model name", "cache size") */
+static void cpu_field(const char *key, char *buf, size_t n)
 {
     snprintf(buf, n, "unknown");
     FILE *f = fopen("/proc/cpuinfo", "r");
     if (!f) return;
     char line[512];
     while (fgets(line, sizeof line, f)) {
-        if (strncmp(line, "model name", 10)) continue;
+        if (strncmp(line, key, strlen(key))) continue;
         char *c = strchr(line, ':');
         if (!c) continue;
         c++;
@@ -712,14 +713,15 @@ static void bench_6dof(void)
     int64_t S[3];
     for (int i = 0; i < 3; i++) S[i] = calib_steps(sim[i], 50);
     unit_ref u = unit_make();
-    double t[3][64], un[64];
+    double t[3][64], un[64], rt[3][64];
     for (int k = 0; k < opt.reps; k++) {
+        un[k] = unit_measure(&u);
         for (int i = 0; i < 3; i++) {
             double t0 = now_s();
             fw_steps(sim[i], S[i]);
             t[i][k] = 1e6 * (now_s() - t0) / (double)S[i];
+            rt[i][k] = 1e3 * t[i][k] / un[k];
         }
-        un[k] = unit_measure(&u);
     }
     g_unit_ns = median(un, opt.reps);
     printf("   reference unit (plain C Cowell particle step, N = 1000): %.2f ns\n", g_unit_ns);
@@ -728,7 +730,7 @@ static void bench_6dof(void)
         dof_row *r = &g_dof[g_ndof++];
         r->what = what[i];
         r->us = median(t[i], opt.reps);
-        r->unit = 1e3 * r->us / g_unit_ns;
+        r->unit = median(rt[i], opt.reps);
         printf("   %-42s %12.3f %14.1f %12lld\n", r->what, r->us, r->unit, (long long)S[i]);
         gms_scenario_free(sc[i]);
     }
@@ -844,7 +846,7 @@ static void rm_tree_flat(const char *dir)
 }
 
 static struct {
-    int with_models, nbody, nmodel;
+    int with_models, nbody, nmodel, reps;
     double us_run, xrt_run, us_step, xrt_step, h, sim_s, unit_run;
     int64_t steps;
 } g_s8;
@@ -859,10 +861,15 @@ static void bench_section8(void)
     if (!mkdtemp(tmpl)) die("mkdtemp failed");
     char outdir[4200];
     snprintf(outdir, sizeof outdir, "%s/run", tmpl);
-    double us[64], us2[64];
+    /* a run is short (tens of ms): more repetitions, each next to a
+     * measurement of the reference unit */
+    const int reps = opt.reps < 9 ? 9 : opt.reps;
+    unit_ref u = unit_make();
+    double us[64], us2[64], ru[64];
     gms_run_result res;
     memset(&res, 0, sizeof res);
-    for (int k = 0; k < opt.reps; k++) {
+    for (int k = 0; k < reps; k++) {
+        double un = unit_measure(&u);
         gms_scenario *sc = load_example(&wm);
         const gms_params *p = gms_scenario_params(sc);
         gms_sim *sim = gms_scenario_sim(sc);
@@ -892,23 +899,27 @@ static void bench_section8(void)
         fw_steps(sim, res.steps);
         wall = now_s() - t;
         us2[k] = 1e6 * wall / (double)res.steps;
+        ru[k] = 1e3 * us[k] / un;
         gms_scenario_free(sc);
     }
     rmdir(tmpl);
+    ref_free(u.R);
     g_s8.with_models = wm;
     /* x real time from the median step cost, so the two columns agree */
-    g_s8.us_run = median(us, opt.reps);
+    g_s8.reps = reps;
+    g_s8.us_run = median(us, reps);
     g_s8.xrt_run = 1e6 * g_s8.h / g_s8.us_run;
-    g_s8.us_step = median(us2, opt.reps);
+    g_s8.us_step = median(us2, reps);
     g_s8.xrt_step = 1e6 * g_s8.h / g_s8.us_step;
-    g_s8.unit_run = g_unit_ns > 0 ? 1e3 * g_s8.us_run / g_unit_ns : 0;
+    g_s8.unit_run = median(ru, reps);
     if (!wm)
         printf("   NOTE: OrbRCS/Radar/OrbDAP/OrbGuid are not in this build's model table: measured the file\n"
                "         WITHOUT its four model lines (%d bodies, no models).\n", g_s8.nbody);
     printf("   %d bodies, %d models, %lld steps of %g s\n", g_s8.nbody, g_s8.nmodel, (long long)g_s8.steps, g_s8.h);
-    printf("   gms_run with logging : %8.3f us/step  %10.0f x real time", g_s8.us_run, g_s8.xrt_run);
-    if (g_unit_ns > 0) printf("  (%.0f ref units)", g_s8.unit_run);
-    printf("\n   gms_sim_step only    : %8.3f us/step  %10.0f x real time\n", g_s8.us_step, g_s8.xrt_step);
+    printf("   medians of %d; the reference unit (plain C Cowell particle step) measured alongside\n", reps);
+    printf("   gms_run with logging : %8.3f us/step  %10.0f x real time  (%.0f ref units)\n", g_s8.us_run,
+           g_s8.xrt_run, g_s8.unit_run);
+    printf("   gms_sim_step only    : %8.3f us/step  %10.0f x real time\n", g_s8.us_step, g_s8.xrt_step);
 }
 
 /* ======================================================== 4. loading */
@@ -960,9 +971,17 @@ static void bench_load(void)
 /* ======================================================== the doc */
 static void machine(char *cpu, size_t n, long *np)
 {
-    cpu_model(cpu, n);
+    cpu_field("model name", cpu, n);
     *np = sysconf(_SC_NPROCESSORS_ONLN);
 }
+
+#if defined(__clang__)
+#define COMPILER "clang " __clang_version__
+#elif defined(__GNUC__)
+#define COMPILER "gcc " __VERSION__
+#else
+#define COMPILER "an unknown compiler"
+#endif
 
 static void memory_breakdown(double *hot, double *cold)
 {
@@ -983,13 +1002,11 @@ static void write_doc_section(void)
     time_t tt = time(NULL);
     strftime(date, sizeof date, "%Y-%m-%d", gmtime(&tt));
     md("<!-- bench:begin (generated by `make bench`; edit outside the markers) -->\n");
-    md("Run of %s on %s, nproc %ld (CPU: %s), %d repetitions per figure (medians).\n\n", date,
-#if defined(__VERSION__)
-       "gcc/clang " __VERSION__,
-#else
-       "an unknown compiler",
-#endif
-       np, cpu, opt.reps);
+    char cache[64];
+    cpu_field("cache size", cache, sizeof cache);
+    md("Run of %s: nproc %ld, CPU %s (cache size %s), built with %s -O3; %d repetitions per figure "
+       "(medians).\n\n",
+       date, np, cpu, cache, COMPILER, opt.reps);
 
     md("### 1. Many bodies (zero-mass LEO particles, J2, h = %g s)\n\n", MB_H);
     md("| N | method | gms ns/body-step | reference ns/body-step | ratio | steps/rep | setup (add+link) s | first step s | RSS B/body | max \\|dr\\| ft |\n");
@@ -1038,10 +1055,11 @@ static void write_doc_section(void)
     if (!g_s8.with_models)
         md("**Measured without the four model lines** (OrbRCS, Radar, OrbDAP, OrbGuid are not yet in the model "
            "table): %d bodies, no models.\n\n", g_s8.nbody);
-    md("| run | us/step | x real time |\n|---|---:|---:|\n");
-    md("| gms_run, %.0f s simulated (%lld steps), LogDT 1 s, PrintDT 10 s | %.3f | %.0f |\n", g_s8.sim_s,
-       (long long)g_s8.steps, g_s8.us_run, g_s8.xrt_run);
-    md("| gms_sim_step loop, same cycles, no output | %.3f | %.0f |\n", g_s8.us_step, g_s8.xrt_step);
+    md("%d bodies, %d models; medians of %d.\n\n", g_s8.nbody, g_s8.nmodel, g_s8.reps);
+    md("| run | us/step | x real time | x reference unit |\n|---|---:|---:|---:|\n");
+    md("| gms_run, %.0f s simulated (%lld steps), LogDT 1 s, PrintDT 10 s | %.3f | %.0f | %.0f |\n", g_s8.sim_s,
+       (long long)g_s8.steps, g_s8.us_run, g_s8.xrt_run, g_s8.unit_run);
+    md("| gms_sim_step loop, same cycles, no output | %.3f | %.0f | |\n", g_s8.us_step, g_s8.xrt_step);
 
     md("\n### 4. Loading (target <= 0.5 s)\n\n");
     md("%d generated lines (%d bodies x Body/State/Pos/Vel/Tstate, %.1f MB) read and linked by "

@@ -51,6 +51,8 @@ typedef struct gms_xform_rec {
     uint64_t dep;         /* derived: dependency stamp of the cached value */
     int bound;            /* has a value (primitive) */
     gms_xf scratch;       /* extrapolated value handed out by eval */
+    double scratch_t;     /* time and stamp the scratch value is for */
+    uint64_t scratch_stamp;
     double corrected;     /* size of the nearest-rotation correction */
     int auto_chain;       /* composed automatically (no Construct) */
 } gms_xform_rec;
@@ -108,6 +110,8 @@ typedef struct gms_body_rec {
     int composite;    /* composite index or -1 */
     int fast;         /* particle fast path */
     int64_t hist_base; /* step of the oldest valid ring entry */
+    int mass_const;    /* mass chain's transforms are all constant */
+    uint64_t mass_seen; /* sim->mass_version at the last summation */
     int name_loc;
 } gms_body_rec;
 
@@ -161,6 +165,7 @@ struct gms_sim {
     int linked;
     int paper_start;
     uint64_t clock;           /* transform stamp source */
+    uint64_t mass_version;    /* bumped by every mass component change */
 
     gms_names frame_names, xf_names, body_names, comp_names, model_names;
     gms_frame_rec *frame;     /* [nframe] */
@@ -264,8 +269,8 @@ typedef int (*gms_deriv_fn)(gms_sim *sim, int id, double t, const double *yT, co
                             double *kT, double *kR);
 typedef struct gms_prop {
     int tslot, rslot, tmethod, wmethod, qmethod, id;
+    int composite;        /* id is a composite (docked stack), not a body */
     gms_deriv_fn deriv;
-    char what[256];
 } gms_prop;
 int  gms_integ_advance_(gms_sim *sim, const gms_prop *p, double t, double h, double *outT, double *outR,
                         int use_hist);

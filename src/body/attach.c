@@ -143,7 +143,7 @@ static void comp_prop(gms_sim *sim, int ci, gms_prop *p)
     p->qmethod = c->qmethod;
     p->deriv = deriv_composite;
     p->id = ci;
-    snprintf(p->what, sizeof p->what, "docked stack of \"%.200s\"", gms_body_name(sim, c->member[0]));
+    p->composite = 1;
 }
 
 /* Write every member's derived state into ring entry k and push their

@@ -67,6 +67,7 @@ int gms_comp_unlink(gms_sim *sim, int c)
     }
     r->next = -1;
     r->root = -1;
+    if (r->type == GMS_COMP_MASS) sim->mass_version++;
     return 0;
 }
 
@@ -122,6 +123,7 @@ int gms_comp_link(gms_sim *sim, int root, int c)
     sim->comp[last].next = c;
     r->next = -1;
     r->root = root;
+    if (r->type == GMS_COMP_MASS) sim->mass_version++;
     if (sim->linked) {
         int rc = comp_resolve(sim, c);
         if (rc) {
@@ -189,6 +191,7 @@ int gms_comp_set_mass(gms_sim *sim, int c, double m, const double cg[3], int cg_
         memcpy(r->J, J, sizeof r->J);
     }
     r->m = m;
+    sim->mass_version++;
     if (cg) {
         if (!isfinite(cg[0]) || !isfinite(cg[1]) || !isfinite(cg[2]))
             return gms_err_(sim, GMS_EINPUT, "non-finite CG");
@@ -292,6 +295,9 @@ int gms_comp_sum_mass_(gms_sim *sim, int b)
         br->mass = 0;
         return 0;
     }
+    /* nothing changed since the last sum: a chain whose components and
+     * frame relations are constant keeps its totals */
+    if (br->mass_const && br->mass_seen == sim->mass_version) return 0;
     gms_comp_rec *root = &sim->comp[br->mprop];
     double t = gms_sim_time(sim);
     const int was_massive = br->mass > 0;
@@ -382,6 +388,7 @@ int gms_comp_sum_mass_(gms_sim *sim, int b)
             gms_xform_set_value_(sim, br->xf_cgx, &v, t);
         }
     }
+    br->mass_seen = sim->mass_version;
     return 0;
 }
 
@@ -445,7 +452,7 @@ int gms_comp_sum_forces_(gms_sim *sim, int b, double t, double FT[3], double MR[
     gms_v3_copy(br->F, Ff);
     gms_v3_copy(br->Mo, Mm);
     if (FT) {
-        if (br->fvect >= 0 && br->xf_force >= 0) {
+        if (br->fvect >= 0 && br->xf_force >= 0 && (Ff[0] != 0 || Ff[1] != 0 || Ff[2] != 0)) {
             const gms_xf *x = gms_xform_eval(sim, br->xf_force, t);
             if (!x) return GMS_ERUN;
             gms_m3_vec(FT, x->M, Ff);
@@ -455,7 +462,7 @@ int gms_comp_sum_forces_(gms_sim *sim, int b, double t, double FT[3], double MR[
     }
     if (MR) {
         gms_v3_copy(MR, Mi);
-        if (br->mvect >= 0 && br->xf_mom >= 0) {
+        if (br->mvect >= 0 && br->xf_mom >= 0 && (Mm[0] != 0 || Mm[1] != 0 || Mm[2] != 0)) {
             const gms_xf *x = gms_xform_eval(sim, br->xf_mom, t);
             if (!x) return GMS_ERUN;
             double m[3];

@@ -116,7 +116,7 @@ static int body_handles(gms_sim *sim, int b)
     gms_body_rec *br = &sim->body[b];
     int rc;
     if (br->tframe >= 0) {
-        int x;
+        int x = -1;
         if ((rc = lookup_or(sim, b, br->tframe, GMS_FRAME_INERTIAL, &x, "the translational state frame")))
             return rc;
         if (!all_constant(sim, x, 0))
@@ -132,7 +132,7 @@ static int body_handles(gms_sim *sim, int b)
             return rc;
     }
     if (br->rframe >= 0) {
-        int x;
+        int x = -1;
         if ((rc = lookup_or(sim, b, br->qframe, GMS_FRAME_INERTIAL, &x, "the quaternion reference frame")))
             return rc;
         if (!all_constant(sim, x, 0))
@@ -276,6 +276,18 @@ int gms_body_link_(gms_sim *sim)
             }
         }
         free(done);
+    }
+    /* a mass chain whose components sit in frames related by constant
+     * transforms needs summing only when a component changes */
+    for (int i = 0; i < sim->nmass; i++) {
+        gms_body_rec *br = &sim->body[sim->mass_body[i]];
+        int k = 1;
+        if (br->xf_fs >= 0 && !all_constant(sim, br->xf_fs, 0)) k = 0;
+        if (br->xf_rf >= 0 && !all_constant(sim, br->xf_rf, 0)) k = 0;
+        for (int c = sim->comp[br->mprop].next; c >= 0 && k; c = sim->comp[c].next)
+            if (!all_constant(sim, sim->comp[c].xf_axes, 0) || !all_constant(sim, sim->comp[c].xf_cg, 0)) k = 0;
+        br->mass_const = k;
+        br->mass_seen = sim->mass_version - 1;
     }
     for (int i = 0; i < sim->nmass; i++)
         if ((rc = gms_comp_sum_mass_(sim, sim->mass_body[i]))) return rc;

@@ -630,8 +630,11 @@ static const gms_xf *eval_rec(gms_sim *sim, int x, double t, int depth)
         }
         double dt = t - r->t;
         if (r->cls == GMS_XF_CONSTANT || dt == 0.0 || !isfinite(dt)) return &r->v;
+        if (r->scratch_stamp == r->stamp && r->scratch_t == t) return &r->scratch;
         /* extrapolate with the carried rates: the frame turns by |w| dt
          * about w, the origin moves by dd dt */
+        r->scratch_t = t;
+        r->scratch_stamp = r->stamp;
         r->scratch = r->v;
         double wn = gms_v3_norm(r->v.w);
         if (wn > 0) {

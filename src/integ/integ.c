@@ -213,6 +213,15 @@ static int needs_history(const gms_body_rec *br)
 /* One step of a propagated state from t to t+h (h may be negative: the
  * backward start).  Reads ring[0], writes the new state to outT/outR and
  * the S0 derivative into ring[0]. */
+/* the message names the body (or the stack) only when there is a fault */
+static int prop_fault(gms_sim *sim, const gms_prop *p, double t, const char *what)
+{
+    if (p->composite)
+        return gms_err_(sim, GMS_ERUN, "t=%.17g: docked stack of \"%s\": non-finite %s", t,
+                        gms_body_name(sim, sim->comps[p->id].member[0]), what);
+    return gms_integ_fault_(sim, t, p->id, what);
+}
+
 int gms_integ_advance_(gms_sim *sim, const gms_prop *p, double t, double h, double *outT, double *outR,
                        int use_hist)
 {
@@ -220,7 +229,7 @@ int gms_integ_advance_(gms_sim *sim, const gms_prop *p, double t, double h, doub
     double *R0 = p->rslot >= 0 ? RR(sim, 0, p->rslot) : NULL;
     double kT[4][10], kq[4][10], kw[4][10], kR[10], eT[4][3], eW[4][3];
     double yT[6], yR[7];
-    const double *hT[GMS_COWELL_K], *hq[GMS_COWELL_K], *hw[GMS_COWELL_K];
+    const double *hT[GMS_COWELL_K] = {0}, *hq[GMS_COWELL_K] = {0}, *hw[GMS_COWELL_K] = {0};
     int tm = p->tmethod, wm = p->wmethod, qm = p->qmethod;
     if (!use_hist) {
         /* backward start and explicit sub-stepping use RK4 or Euler */
@@ -320,7 +329,7 @@ int gms_integ_advance_(gms_sim *sim, const gms_prop *p, double t, double h, doub
             }
         }
         if (!gms_finite_n_(outT, 6))
-            return gms_err_(sim, GMS_ERUN, "t=%.17g: %s: non-finite position or velocity", t + h, p->what);
+            return prop_fault(sim, p, t + h, "position or velocity");
     }
     if (R0) {
         grp_final(qm, 4, h, R0, kq, outR, hq);
@@ -331,9 +340,9 @@ int gms_integ_advance_(gms_sim *sim, const gms_prop *p, double t, double h, doub
             gms_v3_axpy(outR + 4, outR + 4, 0.5 * h, we);
         }
         if (!gms_finite_n_(outR, 7))
-            return gms_err_(sim, GMS_ERUN, "t=%.17g: %s: non-finite attitude or angular rate", t + h, p->what);
+            return prop_fault(sim, p, t + h, "attitude or angular rate");
         double n = gms_q_norm(outR);
-        if (!(n > 1e-3)) return gms_err_(sim, GMS_ERUN, "t=%.17g: %s: degenerate attitude quaternion", t + h, p->what);
+        if (!(n > 1e-3)) return prop_fault(sim, p, t + h, "attitude quaternion (degenerate)");
         gms_q_normalize(outR, outR);
     }
     return 0;
@@ -349,7 +358,7 @@ static void body_prop(gms_sim *sim, int b, gms_prop *p)
     p->qmethod = br->qmethod;
     p->deriv = deriv_body;
     p->id = b;
-    snprintf(p->what, sizeof p->what, "body \"%.200s\"", gms_body_name(sim, b));
+    p->composite = 0;
 }
 
 /* Fill ring[1..K-1] of a state by integrating backwards from ring[0]. */
