@@ -128,6 +128,7 @@ typedef struct orbrcs {
     double step_on[NJET];              /* thrust-on time in the last step */
     double on_total[NJET], prop_jet[NJET];
     long fires[NJET];
+    long fires_printed[NJET];  /* counts at the last Print */
     double imp[3], ang[3];
     double last_t;
     /* outputs */
@@ -452,10 +453,15 @@ static void rcs_print(gms_model *m, FILE *out)
         }
     fprintf(out, "%s\n", any ? "" : " none");
     fprintf(out, "  propellant used %.4f %s\n", d->o_prop, si ? "kg" : "lbm");
+    /* only the jets that fired since the last print: the table stays
+     * short, and printing stays cheap at the print interval */
     for (int j = 0; j < NJET; j++)
-        if (d->fires[j] > 0)
-            fprintf(out, "  %-3s %-7s firings %6ld  on-time %10.3f s  propellant %9.4f\n", d->jet[j].name,
-                    d->jet[j].vernier ? "vernier" : "primary", d->fires[j], d->on_total[j], d->prop_jet[j]);
+        if (d->fires[j] > d->fires_printed[j]) {
+            fprintf(out, "  %-3s %-7s firings %6ld (+%ld)  on-time %10.3f s  propellant %9.4f\n", d->jet[j].name,
+                    d->jet[j].vernier ? "vernier" : "primary", d->fires[j], d->fires[j] - d->fires_printed[j],
+                    d->on_total[j], d->prop_jet[j]);
+            d->fires_printed[j] = d->fires[j];
+        }
 }
 
 static int rcs_outputs(gms_model *m, const char **names, const double **values, int max)
