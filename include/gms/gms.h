@@ -299,6 +299,13 @@ int   gms_model_error_at(gms_model *m, int status, gms_loc loc, const char *fmt,
     __attribute__((format(printf, 4, 5)))
 #endif
     ;
+/* A symbol parameter for a model: *v keeps its default unless the symbol
+ * is defined; a defined value must be a finite number in [lo, hi].
+ * 0, or the error status (message names the symbol). */
+int   gms_model_param(gms_model *m, const char *name, double *v, double lo, double hi);
+/* A body by name for a model; an unknown name is an error at loc with the
+ * nearest known name as a hint */
+int   gms_model_find_body(gms_model *m, const char *name, gms_loc loc, int *id);
 /* location of the last error, if it has one (1) */
 int   gms_sim_error_loc(const gms_sim *sim, gms_loc *loc);
 /* a seeded generator owned by the simulation: one stream per model */

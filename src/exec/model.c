@@ -176,6 +176,34 @@ int gms_model_error_at(gms_model *m, int status, gms_loc loc, const char *fmt, .
     return rc;
 }
 
+int gms_model_param(gms_model *m, const char *name, double *v, double lo, double hi)
+{
+    double x;
+    int rc = gms_sim_param(m->sim, name, &x);
+    if (rc < 0) return gms_model_error(m, GMS_EINPUT, "symbol %s is not a number", name);
+    if (rc == 0) return 0;
+    if (!isfinite(x)) return gms_model_error(m, GMS_EINPUT, "symbol %s must be finite", name);
+    if (x < lo || x > hi)
+        return gms_model_error(m, GMS_EINPUT, "symbol %s = %g is out of range [%g, %g]", name, x, lo, hi);
+    *v = x;
+    return 0;
+}
+
+int gms_model_find_body(gms_model *m, const char *name, gms_loc loc, int *id)
+{
+    gms_sim *sim = m->sim;
+    *id = gms_body_find(sim, name);
+    if (*id >= 0) return 0;
+    /* the hint looks at the first 256 names: enough for a misspelling in
+     * a scenario of hand-written bodies, bounded for a million */
+    int n = gms_body_count(sim) < 256 ? gms_body_count(sim) : 256;
+    const char *c[256];
+    for (int i = 0; i < n; i++) c[i] = gms_body_name(sim, i);
+    const char *near = gms_diag_nearest(name, c, n);
+    return gms_model_error_at(m, GMS_EINPUT, loc, "unknown body \"%s\"%s%s%s", name, near ? "; did you mean \"" : "",
+                              near ? near : "", near ? "\"?" : "");
+}
+
 void gms_model_free_all_(gms_sim *sim)
 {
     for (int i = 0; i < sim->nmodel; i++) {

@@ -116,26 +116,14 @@ static int radar_init(gms_model *m, gms_scan *s, int first)
 /* a symbol parameter: default unless defined; -1 when malformed */
 static int param(gms_model *m, const char *name, double *v, double def)
 {
-    double x;
-    int rc = gms_sim_param(gms_model_sim(m), name, &x);
-    if (rc < 0) return gms_model_error(m, GMS_EINPUT, "symbol %s is not a number", name);
-    *v = rc == 1 ? x : def;
-    return 0;
+    *v = def;
+    return gms_model_param(m, name, v, -HUGE_VAL, HUGE_VAL);
 }
 
 static int find_body(gms_model *m, const char *name, gms_loc loc, const char *role, int *id)
 {
-    gms_sim *sim = gms_model_sim(m);
     if (!name[0]) return gms_model_error_at(m, GMS_EINPUT, R(m)->first, "Radar needs %s \"body\"", role);
-    *id = gms_body_find(sim, name);
-    if (*id >= 0) return 0;
-    int n = gms_body_count(sim);
-    const char *c[64];
-    if (n > 64) n = 64;
-    for (int i = 0; i < n; i++) c[i] = gms_body_name(sim, i);
-    const char *near = gms_diag_nearest(name, c, n);
-    return gms_model_error_at(m, GMS_EINPUT, loc, "unknown body \"%s\"%s%s%s", name, near ? "; did you mean \"" : "",
-                              near ? near : "", near ? "\"?" : "");
+    return gms_model_find_body(m, name, loc, id);
 }
 
 static int radar_link(gms_model *m)
