@@ -783,63 +783,53 @@ static int dispatch(gms_scenario *sc, gms_scan *s)
 }
 
 /* ------------------------------------------------------------ link */
+/* An unknown name: an error at its use, with the nearest of the names the
+ * getter lists as a hint. */
+typedef const char *(*name_at_fn)(gms_scenario *sc, int i);
+
+static int unknown(gms_scenario *sc, const ref *r, const char *what, name_at_fn get, int n)
+{
+    const char **c = malloc((size_t)(n > 0 ? (unsigned)n : 1u) * sizeof *c);
+    const char *near = NULL;
+    if (c) {
+        for (int i = 0; i < n; i++) c[i] = get(sc, i);
+        near = gms_diag_nearest(r->name, c, n);
+    }
+    gms_diag_error_at(sc->d, r->loc, "unknown %s \"%s\"%s%s%s", what, r->name, near ? "; did you mean \"" : "",
+                      near ? near : "", near ? "\"?" : "");
+    free(c);
+    return -2;
+}
+
+static const char *frame_name_at(gms_scenario *sc, int i) { return gms_frame_name(sc->sim, i); }
+static const char *body_name_at(gms_scenario *sc, int i) { return gms_body_name(sc->sim, i); }
+static const char *model_name_at(gms_scenario *sc, int i) { return gms_model_name(gms_model_get(sc->sim, i)); }
+static const char *xform_name_at(gms_scenario *sc, int i) { return sc->x[i].name; }
+
 static int frame_of(gms_scenario *sc, const ref *r)
 {
     if (!r->name) return -1;
     int f = gms_frame_find(sc->sim, r->name);
-    if (f >= 0) return f;
-    int n = gms_frame_count(sc->sim);
-    const char **c = malloc((size_t)(n > 0 ? (unsigned)n : 1u) * sizeof *c);
-    const char *near = NULL;
-    if (c) {
-        for (int i = 0; i < n; i++) c[i] = gms_frame_name(sc->sim, i);
-        near = gms_diag_nearest(r->name, c, n);
-    }
-    gms_diag_error_at(sc->d, r->loc, "unknown frame \"%s\"%s%s%s", r->name, near ? "; did you mean \"" : "",
-                      near ? near : "", near ? "\"?" : "");
-    free(c);
-    return -2;
+    return f >= 0 ? f : unknown(sc, r, "frame", frame_name_at, gms_frame_count(sc->sim));
 }
 
 static int body_of(gms_scenario *sc, const ref *r)
 {
     int b = gms_body_find(sc->sim, r->name);
-    if (b >= 0) return b;
-    int n = gms_body_count(sc->sim);
-    const char **c = malloc((size_t)(n > 0 ? (unsigned)n : 1u) * sizeof *c);
-    const char *near = NULL;
-    if (c) {
-        for (int i = 0; i < n; i++) c[i] = gms_body_name(sc->sim, i);
-        near = gms_diag_nearest(r->name, c, n);
-    }
-    gms_diag_error_at(sc->d, r->loc, "unknown body \"%s\"%s%s%s", r->name, near ? "; did you mean \"" : "",
-                      near ? near : "", near ? "\"?" : "");
-    free(c);
-    return -2;
+    return b >= 0 ? b : unknown(sc, r, "body", body_name_at, gms_body_count(sc->sim));
 }
 
 static int model_of(gms_scenario *sc, const ref *r)
 {
     int m = gms_model_find(sc->sim, r->name);
-    if (m >= 0) return m;
-    gms_diag_error_at(sc->d, r->loc, "unknown model instance \"%s\"", r->name);
-    return -2;
+    return m >= 0 ? m : unknown(sc, r, "model instance", model_name_at, gms_model_count(sc->sim));
 }
 
 static int xform_of(gms_scenario *sc, const ref *r)
 {
     for (int i = 0; i < sc->nx; i++)
         if (!strcmp(sc->x[i].name, r->name)) return sc->x[i].id;
-    const char **c = malloc((size_t)(sc->nx > 0 ? (unsigned)sc->nx : 1u) * sizeof *c);
-    const char *near = NULL;
-    if (c) {
-        for (int i = 0; i < sc->nx; i++) c[i] = sc->x[i].name;
-        near = gms_diag_nearest(r->name, c, sc->nx);
-    }
-    gms_diag_error_at(sc->d, r->loc, "unknown transform \"%s\"%s%s%s", r->name, near ? "; did you mean \"" : "",
-                      near ? near : "", near ? "\"?" : "");
-    free(c);
-    return -2;
+    return unknown(sc, r, "transform", xform_name_at, sc->nx);
 }
 
 static int sim_err(gms_scenario *sc, gms_loc loc)
