@@ -1,6 +1,7 @@
 # gms — top-level build.  `make` builds build/libgms.a and build/gms quickly;
 # tests, sanitizer builds, fuzzers and benchmarks have their own targets.
 CC      ?= cc
+MAKEFLAGS += --no-print-directory
 CLANG   ?= $(shell command -v clang-14 || command -v clang || echo clang)
 BUILD   ?= build
 OPT     ?= -O2 -g

@@ -242,8 +242,37 @@ static void million_bodies(void)
     free(text);
 }
 
+/* the Thruster model: a constant force on a free body gives F/m * t; an
+ * event switches it off; "sim".elapsed in a condition */
+static void thruster_and_events(void)
+{
+    const char *text = "Units \"SI\"\nGravity Off\n#define deltaT 0.5\nFrame \"b\"\n"
+                       "Body \"V\"\nPos 0, 0, 0\nVel 0, 0, 0\nTstate \"inertial\" Integ \"RK4\"\n"
+                       "Rstate \"b\" Integ \"RK4\"\nQuat \"inertial\" Integ \"RK4\"\n"
+                       "Mprop \"m\" Frame \"b\"\nMass 50\nInertia 10, 10, 10, 0, 0, 0\n"
+                       "Fvect \"F\" Frame \"b\"\nMvect \"M\" Frame \"b\"\n"
+                       "Thruster \"T\" Vehicle \"V\" Frame \"b\" Force 20, 0, 0\n"
+                       "When \"sim\".elapsed >= 10 Set \"T\" on 0\n"
+                       "When \"T\".impulse > 1e9 Print \"never\"\n";
+    gms_scenario *sc = load(text, NULL);
+    T_OK(sc != NULL);
+    if (!sc) return;
+    gms_sim *sim = gms_scenario_sim(sc);
+    for (int n = 0; n < 40; n++) T_OK(gms_sim_step(sim) == 0);
+    gms_state st;
+    gms_body_state(sim, 0, &st);
+    /* on for the steps starting at 0 .. 9.5 s: 20 steps of 0.5 s = 10 s */
+    T_NEAR(st.v[0], 20.0 / 50 * 10, 1e-12);
+    T_NEAR(st.v[1], 0, 1e-12);
+    T_NEAR(st.r[0], 0.5 * 20.0 / 50 * 100 + 20.0 / 50 * 10 * 10, 1e-9);
+    const double *imp = gms_sim_quantity(sim, "T", "impulse");
+    T_CHECK(imp && fabs(*imp - 200) < 1e-9, "impulse %g", imp ? *imp : -1);
+    gms_scenario_free(sc);
+}
+
 int main(void)
 {
+    T_RUN(thruster_and_events);
     T_RUN(euler_from_file);
     T_RUN(state_in_m50);
     T_RUN(state_through_chain);
