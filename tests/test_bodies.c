@@ -7,57 +7,18 @@
  * (conventions.md, The body hierarchy; gms.h, Docking). */
 #include "gms/gms.h"
 #include "t.h"
+#include "tmath.h"
 
 #include <stdlib.h>
 
 /* ---- small helpers ---- */
 
-static double vnorm(const double a[3]) { return sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
 
-static double vdist(const double a[3], const double b[3])
-{
-    double d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-    return vnorm(d);
-}
 
-static double max_diff(const double *a, const double *b, int n)
-{
-    double e = 0;
-    for (int i = 0; i < n; i++) {
-        double d = fabs(a[i] - b[i]);
-        if (d > e || isnan(d)) e = d;
-    }
-    return e;
-}
 
-static void vcross(double r[3], const double a[3], const double b[3])
-{
-    double t[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-    memcpy(r, t, sizeof t);
-}
 
-static void mvec(double r[3], const double m[9], const double v[3])
-{
-    double t[3];
-    for (int i = 0; i < 3; i++) t[i] = m[3 * i] * v[0] + m[3 * i + 1] * v[1] + m[3 * i + 2] * v[2];
-    memcpy(r, t, sizeof t);
-}
 
-static void mtvec(double r[3], const double m[9], const double v[3])
-{
-    double t[3];
-    for (int i = 0; i < 3; i++) t[i] = m[i] * v[0] + m[3 + i] * v[1] + m[6 + i] * v[2];
-    memcpy(r, t, sizeof t);
-}
 
-/* r = a * b^T */
-static void mmult(double r[9], const double a[9], const double b[9])
-{
-    double t[9];
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++) t[3 * i + j] = a[3 * i] * b[3 * j] + a[3 * i + 1] * b[3 * j + 1] + a[3 * i + 2] * b[3 * j + 2];
-    memcpy(r, t, sizeof t);
-}
 
 /* rotation matrix of Q_BA (v_B = q (x) v_A (x) q*) */
 static void q_matrix(double m[9], const double q[4])

@@ -9,46 +9,16 @@
 #include "gms/gms.h"
 #include "closed_forms.h"
 #include "t.h"
+#include "tmath.h"
 
 #include <stdlib.h>
 
 /* ---- small helpers ---- */
 
-static double vnorm(const double a[3]) { return sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
 
-static double vdist(const double a[3], const double b[3])
-{
-    double d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-    return vnorm(d);
-}
 
-static void vcross(double r[3], const double a[3], const double b[3])
-{
-    double t[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-    r[0] = t[0];
-    r[1] = t[1];
-    r[2] = t[2];
-}
 
-static double vdot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
-/* least-squares slope of log2(err) against log2(N), negated: the order */
-static double fit_order(const int *N, const double *err, int n)
-{
-    double sx = 0, sy = 0, sxx = 0, sxy = 0;
-    int k = 0;
-    for (int i = 0; i < n; i++) {
-        if (!(err[i] > 0)) continue;
-        double x = log2((double)N[i]), y = log2(err[i]);
-        sx += x;
-        sy += y;
-        sxx += x * x;
-        sxy += x * y;
-        k++;
-    }
-    if (k < 2) return NAN;
-    return -(k * sxy - sx * sy) / (k * sxx - sx * sx);
-}
 
 /* A simulation with point-mass (degree 0) or zonal gravity, step h. */
 static gms_sim *new_sim(int degree, double mu, double R, double h)

@@ -8,42 +8,14 @@
 #include "gms/gms.h"
 #include "closed_forms.h"
 #include "t.h"
+#include "tmath.h"
 
 /* ---- small helpers, written from conventions.md ---- */
 
-static double vnorm(const double a[3]) { return sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
 
-static double vdist(const double a[3], const double b[3])
-{
-    double d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-    return vnorm(d);
-}
 
-static double max_diff(const double *a, const double *b, int n)
-{
-    double e = 0;
-    for (int i = 0; i < n; i++) {
-        double d = fabs(a[i] - b[i]);
-        if (d > e || isnan(d)) e = d;
-    }
-    return e;
-}
 
-static void mmul(double r[9], const double a[9], const double b[9])
-{
-    double t[9];
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++) t[3 * i + j] = a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] + a[3 * i + 2] * b[6 + j];
-    memcpy(r, t, sizeof t);
-}
 
-/* r = m^T v */
-static void mtvec(double r[3], const double m[9], const double v[3])
-{
-    double t[3];
-    for (int i = 0; i < 3; i++) t[i] = m[i] * v[0] + m[3 + i] * v[1] + m[6 + i] * v[2];
-    memcpy(r, t, sizeof t);
-}
 
 /* elementary frame rotations R1, R2, R3 of conventions.md */
 static void rot(double m[9], int axis, double a)
@@ -90,22 +62,6 @@ static void q_mul(double r[4], const double a[4], const double b[4])
     memcpy(r, t, sizeof t);
 }
 
-static double fit_order(const int *N, const double *err, int n)
-{
-    double sx = 0, sy = 0, sxx = 0, sxy = 0;
-    int k = 0;
-    for (int i = 0; i < n; i++) {
-        if (!(err[i] > 0)) continue;
-        double x = log2((double)N[i]), y = log2(err[i]);
-        sx += x;
-        sy += y;
-        sxx += x * x;
-        sxy += x * y;
-        k++;
-    }
-    if (k < 2) return NAN;
-    return -(k * sxy - sx * sy) / (k * sxx - sx * sx);
-}
 
 static int run_steps(gms_sim *sim, long n)
 {
