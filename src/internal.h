@@ -160,6 +160,7 @@ struct gms_sim {
     gms_loc err_loc;
     int err_has_loc;
     int units;
+    int max_bodies, max_frames;
     double t0, h;
     int64_t step;
     int linked;

@@ -565,8 +565,28 @@ static void test_massless_target(void)
     gms_sim_destroy(sim);
 }
 
+/* body and frame counts are bounded, with an error past the bound */
+static void test_object_limits(void)
+{
+    gms_sim *sim = gms_sim_create();
+    T_OK(gms_sim_set_max_objects(sim, 3, 4) == 0);
+    char name[32];
+    int ok = 0;
+    for (int i = 0; i < 3; i++) {
+        snprintf(name, sizeof name, "b%d", i);
+        ok += gms_body_add(sim, name, GMS_ROOT) >= 0;
+    }
+    T_CHECK(ok == 3, "three bodies fit");
+    T_CHECK(gms_body_add(sim, "b3", GMS_ROOT) < 0 && strstr(gms_sim_error(sim), "too many bodies"), "%s",
+            gms_sim_error(sim));
+    T_OK(gms_frame_add(sim, "f0") >= 0 && gms_frame_add(sim, "f1") >= 0);
+    T_CHECK(gms_frame_add(sim, "f2") < 0 && strstr(gms_sim_error(sim), "too many frames"), "%s", gms_sim_error(sim));
+    gms_sim_destroy(sim);
+}
+
 int main(void)
 {
+    T_RUN(test_object_limits);
     T_RUN(test_tree);
     T_RUN(test_propagation_order);
     T_RUN(test_attach_detach);

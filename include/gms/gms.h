@@ -35,6 +35,10 @@ enum gms_units { GMS_UNITS_ENGLISH = 0, GMS_UNITS_SI = 1 };
 gms_sim    *gms_sim_create(void);
 void        gms_sim_destroy(gms_sim *sim);
 const char *gms_sim_error(const gms_sim *sim);
+/* Bounds on the number of bodies and of frames (default 2^24 each): going
+ * past one is an error, not an exhausted machine */
+#define GMS_DEFAULT_MAX_OBJECTS (1 << 24)
+int         gms_sim_set_max_objects(gms_sim *sim, int max_bodies, int max_frames);
 /* units before any dimensioned value; sets the default gravity constants */
 int         gms_sim_set_units(gms_sim *sim, int units);
 int         gms_sim_units(const gms_sim *sim);

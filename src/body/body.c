@@ -18,6 +18,8 @@ int gms_body_add(gms_sim *sim, const char *name, int parent)
     if (!name || !*name) return gms_err_(sim, GMS_EINPUT, "empty body name");
     if (strlen(name) >= GMS_NAME_MAX) return gms_err_(sim, GMS_EINPUT, "body name too long");
     if (parent != GMS_ROOT && !valid_body(sim, parent)) return BAD_BODY(sim, parent);
+    if (sim->nbody >= sim->max_bodies)
+        return gms_err_(sim, GMS_EINPUT, "too many bodies (the limit is %d)", sim->max_bodies);
     int id = gms_names_add(&sim->body_names, name);
     if (id == -2) return gms_err_(sim, GMS_EINPUT, "body \"%s\" is already defined", name);
     if (id < 0) return gms_err_(sim, GMS_ENOMEM, "out of memory");

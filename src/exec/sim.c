@@ -115,6 +115,7 @@ gms_sim *gms_sim_create(void)
     sim->h = 0.1;
     sim->comp_free = -1;
     sim->xf_ident = -1;
+    sim->max_bodies = sim->max_frames = GMS_DEFAULT_MAX_OBJECTS;
     if (gms_xform_init_(sim) || gms_frame_add(sim, "inertial") != GMS_FRAME_INERTIAL ||
         gms_frame_add(sim, "geographic") != GMS_FRAME_GEOGRAPHIC) {
         gms_sim_destroy(sim);
@@ -145,6 +146,14 @@ void gms_sim_destroy(gms_sim *sim)
     free(sim->frame);
     free(sim->qty);
     free(sim);
+}
+
+int gms_sim_set_max_objects(gms_sim *sim, int max_bodies, int max_frames)
+{
+    if (max_bodies < 1 || max_frames < 2) return gms_err_(sim, GMS_EINPUT, "object limits must be positive");
+    sim->max_bodies = max_bodies;
+    sim->max_frames = max_frames;
+    return 0;
 }
 
 int gms_sim_set_units(gms_sim *sim, int units)

@@ -83,6 +83,8 @@ int gms_frame_add(gms_sim *sim, const char *name)
 {
     if (!name || !*name) return gms_err_(sim, GMS_EINPUT, "empty frame name");
     if (strlen(name) >= GMS_NAME_MAX) return gms_err_(sim, GMS_EINPUT, "frame name too long");
+    if (sim->frame_names.n >= sim->max_frames && sim->max_frames > 0)
+        return gms_err_(sim, GMS_EINPUT, "too many frames (the limit is %d)", sim->max_frames);
     int id = gms_names_add(&sim->frame_names, name);
     if (id == -2) return gms_err_(sim, GMS_EINPUT, "frame \"%s\" is already declared", name);
     if (id < 0) return gms_err_(sim, GMS_ENOMEM, "out of memory");
