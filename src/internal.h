@@ -112,7 +112,6 @@ typedef struct gms_body_rec {
     int64_t hist_base; /* step of the oldest valid ring entry */
     int mass_const;    /* mass chain's transforms are all constant */
     uint64_t mass_seen; /* sim->mass_version at the last summation */
-    int name_loc;
 } gms_body_rec;
 
 /* A docked stack: hidden state propagated for all its members. */
@@ -191,8 +190,6 @@ struct gms_sim {
     double *tring[GMS_RING];  /* [tslot_cap * GMS_TS] each */
     double *rring[GMS_RING];  /* [rslot_cap * GMS_RS] each */
     int *tslot_owner, *rslot_owner;     /* body index, or -(composite+2) */
-    /* stage scratch: [4 stages][slots] */
-    double *tscr_y, *tscr_k, *rscr_y, *rscr_k;
     /* propagation order (children before parent) */
     int *order, norder;
     gms_prun *runs;
@@ -214,10 +211,6 @@ struct gms_sim {
     gms_param_fn param_fn;
     void *param_ctx;
 
-    /* quantities for naming: per body a block of doubles refreshed by
-     * gms_sim_quantity users after each step */
-    double *qty;              /* [nbody * GMS_QTY_N] */
-    int qty_on;
 
     struct gms_qblock *qblocks;
     double qty_time, qty_elapsed;   /* "sim".time, "sim".elapsed */
@@ -231,7 +224,6 @@ struct gms_sim {
     int *bfs_prev, *bfs_queue, *bfs_edge;
 };
 
-#define GMS_QTY_N 20
 
 int  gms_err_(gms_sim *sim, int status, const char *fmt, ...)
 #if defined(__GNUC__)
@@ -286,8 +278,6 @@ static inline int gms_body_hist_(const gms_sim *sim, int b)
     int64_t n = sim->step - sim->body[b].hist_base + 1;
     return n > GMS_RING ? GMS_RING : (int)n;
 }
-void gms_integ_coeffs_(double ab[GMS_COWELL_K], double am[GMS_COWELL_K],
-                       double st[GMS_COWELL_K], double co[GMS_COWELL_K]);
 
 int  gms_event_run_(gms_sim *sim);
 void gms_quantity_free_(gms_sim *sim);

@@ -144,7 +144,6 @@ void gms_sim_destroy(gms_sim *sim)
     gms_names_free(&sim->comp_names);
     gms_names_free(&sim->model_names);
     free(sim->frame);
-    free(sim->qty);
     free(sim);
 }
 

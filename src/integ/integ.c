@@ -53,15 +53,6 @@ int gms_integ_find(const char *name)
 const char *gms_integ_name(int m) { return (m >= 0 && m < GMS_INTEG_COUNT) ? gms_methods_[m].name : "none"; }
 int gms_integ_order(int m) { return (m >= 0 && m < GMS_INTEG_COUNT) ? gms_methods_[m].order : 0; }
 
-void gms_integ_coeffs_(double ab[GMS_COWELL_K], double am[GMS_COWELL_K], double st[GMS_COWELL_K],
-                       double co[GMS_COWELL_K])
-{
-    memcpy(ab, AB, sizeof AB);
-    memcpy(am, AM, sizeof AM);
-    memcpy(st, ST, sizeof ST);
-    memcpy(co, CO, sizeof CO);
-}
-
 #define TR(sim, k, s) ((sim)->tring[k] + (size_t)(s) * GMS_TS)
 #define RR(sim, k, s) ((sim)->rring[k] + (size_t)(s) * GMS_RS)
 
@@ -206,8 +197,8 @@ static int deriv_body(gms_sim *sim, int b, double t, const double *yT, const dou
 /* ---------------------------------------------------- one body */
 static int needs_history(const gms_body_rec *br)
 {
-    return (br->tslot >= 0 && br->tmethod == GMS_INTEG_COWELL) ||
-           (br->rslot >= 0 && (br->wmethod == GMS_INTEG_COWELL || br->qmethod == GMS_INTEG_COWELL));
+    return (br->tslot >= 0 && gms_methods_[br->tmethod].multistep) ||
+           (br->rslot >= 0 && (gms_methods_[br->wmethod].multistep || gms_methods_[br->qmethod].multistep));
 }
 
 /* One step of a propagated state from t to t+h (h may be negative: the
