@@ -8,6 +8,7 @@
 #include "gms/gms.h"
 #include "t.h"
 #include "tmath.h"
+#include "tsim.h"
 
 #include <stdlib.h>
 
@@ -19,27 +20,6 @@
 
 
 
-
-/* rotation matrix of Q_BA (v_B = q (x) v_A (x) q*) */
-static void q_matrix(double m[9], const double q[4])
-{
-    double a = q[0], b = q[1], c = q[2], d = q[3];
-    m[0] = a * a + b * b - c * c - d * d; m[1] = 2 * (b * c - a * d);       m[2] = 2 * (b * d + a * c);
-    m[3] = 2 * (b * c + a * d);           m[4] = a * a - b * b + c * c - d * d; m[5] = 2 * (c * d - a * b);
-    m[6] = 2 * (b * d - a * c);           m[7] = 2 * (c * d + a * b);       m[8] = a * a - b * b - c * c + d * d;
-}
-
-static int run_steps(gms_sim *sim, long n)
-{
-    for (long i = 0; i < n; i++) {
-        int rc = gms_sim_step(sim);
-        if (rc) {
-            fprintf(stderr, "step: %s\n", gms_sim_error(sim));
-            return rc;
-        }
-    }
-    return 0;
-}
 
 /* ======================================================================== */
 /* Hierarchy                                                                 */

@@ -10,6 +10,7 @@
 #include "closed_forms.h"
 #include "t.h"
 #include "tmath.h"
+#include "tsim.h"
 
 #include <stdlib.h>
 
@@ -57,15 +58,6 @@ static int add_orbiter(gms_sim *sim, const char *name, int method, const double 
             return -1;
     }
     return b;
-}
-
-static int run_steps(gms_sim *sim, long n)
-{
-    for (long i = 0; i < n; i++) {
-        int rc = gms_sim_step(sim);
-        if (rc) return rc;
-    }
-    return 0;
 }
 
 /* Propagate one body from r0, v0 for N steps of h; final state in r, v.

@@ -9,6 +9,7 @@
 #include "closed_forms.h"
 #include "t.h"
 #include "tmath.h"
+#include "tsim.h"
 
 /* ---- small helpers, written from conventions.md ---- */
 
@@ -17,31 +18,8 @@
 
 
 
-/* elementary frame rotations R1, R2, R3 of conventions.md */
-static void rot(double m[9], int axis, double a)
-{
-    double c = cos(a), s = sin(a);
-    static const double I9[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-    memcpy(m, I9, sizeof I9);
-    if (axis == 1) {
-        m[4] = c; m[5] = s; m[7] = -s; m[8] = c;
-    } else if (axis == 2) {
-        m[0] = c; m[2] = -s; m[6] = s; m[8] = c;
-    } else {
-        m[0] = c; m[1] = s; m[3] = -s; m[4] = c;
-    }
-}
-
 /* rotation matrix of Q_BA: v_B = q (x) v_A (x) q* = M v_A, expanded from
  * the Hamilton product */
-static void q_matrix(double m[9], const double q[4])
-{
-    double a = q[0], b = q[1], c = q[2], d = q[3];
-    m[0] = a * a + b * b - c * c - d * d; m[1] = 2 * (b * c - a * d);       m[2] = 2 * (b * d + a * c);
-    m[3] = 2 * (b * c + a * d);           m[4] = a * a - b * b + c * c - d * d; m[5] = 2 * (c * d - a * b);
-    m[6] = 2 * (b * d - a * c);           m[7] = 2 * (c * d + a * b);       m[8] = a * a - b * b - c * c + d * d;
-}
-
 /* |q - p| up to the sign (q and -q are the same attitude) */
 static double q_dist(const double q[4], const double p[4])
 {
@@ -62,18 +40,6 @@ static void q_mul(double r[4], const double a[4], const double b[4])
     memcpy(r, t, sizeof t);
 }
 
-
-static int run_steps(gms_sim *sim, long n)
-{
-    for (long i = 0; i < n; i++) {
-        int rc = gms_sim_step(sim);
-        if (rc) {
-            fprintf(stderr, "step: %s\n", gms_sim_error(sim));
-            return rc;
-        }
-    }
-    return 0;
-}
 
 /* A free rigid body in free space: principal inertia I (mass component in
  * body axes, CG at the origin), rotational state only. */

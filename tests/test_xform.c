@@ -31,20 +31,6 @@ static double mdet(const double m[9])
            m[2] * (m[3] * m[7] - m[4] * m[6]);
 }
 
-static void rot(double m[9], int axis, double a)
-{
-    double c = cos(a), s = sin(a);
-    static const double I9[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-    memcpy(m, I9, sizeof I9);
-    if (axis == 1) {
-        m[4] = c; m[5] = s; m[7] = -s; m[8] = c;
-    } else if (axis == 2) {
-        m[0] = c; m[2] = -s; m[6] = s; m[8] = c;
-    } else {
-        m[0] = c; m[1] = s; m[3] = -s; m[4] = c;
-    }
-}
-
 /* R3(a3) R2(a2) R1(a1): a general rotation for test data */
 static void rot321(double m[9], double a1, double a2, double a3)
 {
@@ -62,15 +48,6 @@ static void ref_point(const double M[9], const double d[3], const double pB[3], 
     double t[3];
     vsub(t, pB, d);
     mvec(pA, M, t);
-}
-
-/* rotation matrix of Q_BA (v_B = q (x) v_A (x) q*) */
-static void q_matrix(double m[9], const double q[4])
-{
-    double a = q[0], b = q[1], c = q[2], d = q[3];
-    m[0] = a * a + b * b - c * c - d * d; m[1] = 2 * (b * c - a * d);       m[2] = 2 * (b * d + a * c);
-    m[3] = 2 * (b * c + a * d);           m[4] = a * a - b * b + c * c - d * d; m[5] = 2 * (c * d - a * b);
-    m[6] = 2 * (b * d - a * c);           m[7] = 2 * (c * d + a * b);       m[8] = a * a - b * b - c * c + d * d;
 }
 
 /* nearest rotation by Higham's Newton iteration X <- (X + X^-T)/2 */

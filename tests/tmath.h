@@ -93,4 +93,27 @@ static inline double fit_order(const int *N, const double *err, int n)
     return -(k * sxy - sx * sy) / (k * sxx - sx * sx);
 }
 
+static inline void q_matrix(double m[9], const double q[4])
+{
+    double a = q[0], b = q[1], c = q[2], d = q[3];
+    m[0] = a * a + b * b - c * c - d * d; m[1] = 2 * (b * c - a * d);       m[2] = 2 * (b * d + a * c);
+    m[3] = 2 * (b * c + a * d);           m[4] = a * a - b * b + c * c - d * d; m[5] = 2 * (c * d - a * b);
+    m[6] = 2 * (b * d - a * c);           m[7] = 2 * (c * d + a * b);       m[8] = a * a - b * b - c * c + d * d;
+}
+
+/* elementary frame rotations R1, R2, R3 of conventions.md */
+static inline void rot(double m[9], int axis, double a)
+{
+    double c = cos(a), s = sin(a);
+    static const double I9[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    memcpy(m, I9, sizeof I9);
+    if (axis == 1) {
+        m[4] = c; m[5] = s; m[7] = -s; m[8] = c;
+    } else if (axis == 2) {
+        m[0] = c; m[2] = -s; m[6] = s; m[8] = c;
+    } else {
+        m[0] = c; m[1] = s; m[3] = -s; m[4] = c;
+    }
+}
+
 #endif
