@@ -84,10 +84,11 @@ deps:
 check-test: $(BUILD)/gms $(TBIN)
 	sh tests/run.sh $(BUILD)
 
+# ASAN_BUILD lets parallel work trees keep separate sanitizer builds
+ASAN_BUILD ?= build-asan
+SANITIZE = -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer
 asan:
-	$(MAKE) BUILD=build-asan CC=$(CLANG) \
-	  OPT="-O1 -g -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" \
-	  check-test
+	$(MAKE) BUILD=$(ASAN_BUILD) CC=$(CLANG) OPT="-O1 -g $(SANITIZE)" check-test
 
 symbols: $(LIB)
 	sh tests/check_symbols.sh $(LIB)
@@ -101,7 +102,7 @@ $(BUILD)/bench/bench: $(BUILD)/bench/bench.o $(LIB)
 
 fuzz:
 	$(MAKE) BUILD=build-fuzz CC=$(CLANG) \
-	  OPT="-O1 -g -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" \
+	  OPT="-O1 -g -fsanitize=fuzzer-no-link $(SANITIZE)" \
 	  build-fuzz/fuzz/fuzz_init
 
 # CI: replay the seed corpus and the regression inputs, then fuzz briefly
