@@ -21,11 +21,17 @@ TBIN  := $(TSRC:tests/%.c=$(BUILD)/tests/%)
 TSUP  := $(filter-out $(TSRC),$(wildcard tests/*.c))
 TSOBJ := $(TSUP:%.c=$(BUILD)/%.o)
 
+# Objects are rebuilt when the compiler or its flags change: the command line
+# is kept in $(BUILD)/flags, rewritten only when it differs.
+FLAGS_FILE := $(BUILD)/flags
+FLAGS_NOW  := $(CC) $(ALLCFLAGS)
+$(shell mkdir -p $(BUILD) && { [ "$$(cat $(FLAGS_FILE) 2>/dev/null)" = '$(FLAGS_NOW)' ] || printf '%s\n' '$(FLAGS_NOW)' > $(FLAGS_FILE); })
+
 .SECONDARY:
 .PHONY: memcheck fuzz-ci deps all test check-test asan fuzz fuzz-run bench symbols clean
 all: $(BUILD)/gms
 
-$(BUILD)/%.o: %.c
+$(BUILD)/%.o: %.c $(FLAGS_FILE)
 	@mkdir -p $(dir $@)
 	@echo "  CC  $<"
 	@$(CC) $(ALLCFLAGS) -MMD -MP -c $< -o $@
@@ -50,7 +56,7 @@ $(BUILD)/gen/builtin.c: examples/rendezvous.sim
 	   echo ';'; \
 	   echo 'const unsigned long gms_builtin_rendezvous_len = sizeof gms_builtin_rendezvous - 1;'; } > $@
 
-$(BUILD)/gen/builtin.o: $(BUILD)/gen/builtin.c
+$(BUILD)/gen/builtin.o: $(BUILD)/gen/builtin.c $(FLAGS_FILE)
 	@$(CC) $(ALLCFLAGS) -c $< -o $@
 
 $(BUILD)/tests/%: $(BUILD)/tests/%.o $(TSOBJ) $(LIB)
@@ -122,4 +128,6 @@ $(BUILD)/fuzz/fuzz_init: $(BUILD)/fuzz/fuzz_init.o $(LIB)
 clean:
 	rm -rf build build-asan build-bench build-fuzz
 
--include $(OBJ:.o=.d) $(TBIN:=.d) $(TSOBJ:.o=.d)
+# header dependencies of every object of this build (src, tools, tests,
+# bench, fuzz): each compile writes its .d beside the object
+-include $(shell find $(BUILD) -name '*.d' 2>/dev/null)
