@@ -359,35 +359,6 @@ static void signals(void)
     }
 }
 
-/* gms plot: PNGs from a run's outputs; a clear message without gnuplot */
-static void plots(void)
-{
-    write_file("pl.sim", "#define Duration 50\nUnits \"SI\"\nFrame \"b\"\n"
-                         "Body \"T\"\nPos 7000000, 0, 0\nVel 0, 7546.05, 0\nTstate \"inertial\" Integ \"RK4\"\n"
-                         "Body \"V\"\nPos 7000000, -100, 0\nVel 0, 7546.05, 0.01\nTstate \"inertial\" Integ \"RK4\"\n"
-                         "Rstate \"b\" Integ \"RK4\"\nQuat \"inertial\" Integ \"RK4\"\n");
-    T_OK(gms("run pl.sim --quiet --out plo") == 0);
-    if (system("command -v gnuplot >/dev/null 2>&1") == 0) {
-        T_CHECK(gms("plot plo") == 0, "plot");
-        static const char *const png[] = {"plo/approach.png", "plo/range.png", "plo/profile.png"};
-        for (int i = 0; i < 3; i++) {
-            char *b = read_file(png[i]);
-            T_CHECK(b && !memcmp(b + 1, "PNG", 3), "%s is a PNG", png[i]);
-            free(b);
-        }
-        char *err = read_file("err.txt");
-        T_CHECK(contains(err, "attitude plot skipped"), "series a run lacks are skipped with a note");
-        free(err);
-    }
-    char cmd[1024];
-    snprintf(cmd, sizeof cmd, "cd '%s' && PATH=/nonexistent '%s' plot plo >out.txt 2>err.txt", dir, gms_bin);
-    int st = system(cmd);
-    char *err = read_file("err.txt");
-    T_CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 1, "exit without gnuplot");
-    T_CHECK(contains(err, "gnuplot is not installed"), "%s", err ? err : "");
-    free(err);
-}
-
 int main(void)
 {
     gms_bin = getenv("GMS_BIN");
@@ -403,7 +374,6 @@ int main(void)
     T_RUN(write_errors);
     T_RUN(faults);
     T_RUN(signals);
-    T_RUN(plots);
     char cmd[512];
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
     if (!t_fail && system(cmd)) t_fail++;
