@@ -11,17 +11,58 @@
  * the most rows (the vehicle: the one with a rotational state); override
  * with PLOT_VEHICLE / PLOT_TARGET in the environment.  Series that the run
  * did not produce (no guidance, no DAP) are skipped with a note. */
+#include <errno.h>
+#include <fcntl.h>
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 int gms_plot_main(const char *dir);
 
-/* ---- a minimal RFC 4180 reader: one record into fields ---- */
-static int csv_fields(char *line, char **f, int max)
+/* ---- a minimal RFC 4180 reader ---- */
+
+/* One record into *buf: physical lines are joined while a quoted field is
+ * open, so a name holding a line break stays one field.  0, or -1 at the
+ * end of the file (or out of memory). */
+static int csv_record(FILE *f, char **buf, size_t *cap)
 {
+    size_t n = 0;
+    int quoted = 0, c, any = 0;
+    while ((c = getc(f)) != EOF) {
+        any = 1;
+        if (n + 2 > *cap) {
+            size_t nc = *cap ? 2 * *cap : 4096;
+            char *b = realloc(*buf, nc);
+            if (!b) return -1;
+            *buf = b;
+            *cap = nc;
+        }
+        (*buf)[n++] = (char)c;
+        if (c == '"') quoted = !quoted;
+        else if (c == '\n' && !quoted) break;
+    }
+    if (!any) return -1;
+    (*buf)[n] = 0;
+    return 0;
+}
+
+/* The fields of one record, split in place; *f is grown to fit.  Returns
+ * the count, or -1 out of memory. */
+static int csv_fields(char *line, char ***fp, int *fcap)
+{
+    int max = 1;
+    for (const char *q = line; *q; q++) max += *q == ',';
+    if (max > *fcap) {
+        char **g = realloc(*fp, (size_t)max * sizeof *g);
+        if (!g) return -1;
+        *fp = g;
+        *fcap = max;
+    }
+    char **f = *fp;
     int n = 0;
     char *p = line, *w;
     while (n < max) {
@@ -64,25 +105,37 @@ typedef struct series {
     double *t, *s;   /* s: 13 values per row */
 } series;
 
+static void free_series(series *S, int ns)
+{
+    for (int i = 0; i < ns; i++) {
+        free(S[i].t);
+        free(S[i].s);
+    }
+    free(S);
+}
+
 static int load_states(const char *path, series **out, int *nout)
 {
     FILE *f = fopen(path, "r");
     if (!f) return -1;
-    char line[8192];
+    char *line = NULL, **fl = NULL;
+    size_t cap = 0;
+    int fcap = 0, rc = 0;
     series *S = NULL;
     int ns = 0;
-    if (!fgets(line, sizeof line, f)) {
-        fclose(f);
-        return -1;
-    }
-    while (fgets(line, sizeof line, f)) {
-        char *fl[16];
-        if (csv_fields(line, fl, 16) < 15) continue;
+    if (csv_record(f, &line, &cap)) rc = -1;   /* the header */
+    while (!rc && !csv_record(f, &line, &cap)) {
+        int nf = csv_fields(line, &fl, &fcap);
+        if (nf < 0) rc = -1;
+        if (nf < 15) continue;
         int k = 0;
         while (k < ns && strcmp(S[k].name, fl[1])) k++;
         if (k == ns) {
             series *T = realloc(S, (size_t)(ns + 1) * sizeof *S);
-            if (!T) break;
+            if (!T) {
+                rc = -1;
+                break;
+            }
             S = T;
             memset(&S[ns], 0, sizeof S[ns]);
             snprintf(S[ns].name, sizeof S[ns].name, "%s", fl[1]);
@@ -91,24 +144,29 @@ static int load_states(const char *path, series **out, int *nout)
         series *s = &S[k];
         if (!*fl[2]) continue;   /* no translational state */
         if (s->n == s->cap) {
-            s->cap = s->cap ? 2 * s->cap : 1024;
-            double *t = realloc(s->t, (size_t)s->cap * sizeof *t), *v = realloc(s->s, (size_t)s->cap * 13 * sizeof *v);
-            if (!t || !v) {
-                free(t ? t : s->t);
-                free(v ? v : s->s);
-                s->t = s->s = NULL;
-                s->n = s->cap = 0;
-                continue;
+            int nc = s->cap ? 2 * s->cap : 1024;
+            double *t = realloc(s->t, (size_t)nc * sizeof *t);
+            if (t) s->t = t;
+            double *v = t ? realloc(s->s, (size_t)nc * 13 * sizeof *v) : NULL;
+            if (!v) {
+                rc = -1;
+                break;
             }
-            s->t = t;
             s->s = v;
+            s->cap = nc;
         }
         s->t[s->n] = atof(fl[0]);
         for (int i = 0; i < 13; i++) s->s[13 * s->n + i] = *fl[2 + i] ? atof(fl[2 + i]) : NAN;
         if (*fl[8]) s->rot = 1;
         s->n++;
     }
+    free(line);
+    free(fl);
     fclose(f);
+    if (rc) {
+        free_series(S, ns);
+        return -1;
+    }
     *out = S;
     *nout = ns;
     return 0;
@@ -127,41 +185,326 @@ static void unit(double *a)
     if (n > 0) a[0] /= n, a[1] /= n, a[2] /= n;
 }
 
-/* outputs.csv columns whose name ends with suffix */
-typedef struct cols {
-    char **name;
-    int n;
-} cols;
-
-static int find_col(const cols *c, const char *suffix)
+/* the column whose name ends with suffix, or -1 */
+static int find_col(char **name, int n, const char *suffix)
 {
     size_t k = strlen(suffix);
-    for (int i = 0; i < c->n; i++) {
-        size_t m = strlen(c->name[i]);
-        if (m >= k && !strcmp(c->name[i] + m - k, suffix)) return i;
+    for (int i = 0; i < n; i++) {
+        size_t m = strlen(name[i]);
+        if (m >= k && !strcmp(name[i] + m - k, suffix)) return i;
     }
     return -1;
 }
 
-static int gnuplot(const char *dir, const char *script)
+/* ---- what reaches gnuplot ----
+ *
+ * gnuplot's command language can run programs (system(), backquotes, '<'
+ * files, macros), so nothing from a scenario, an output file, a path or the
+ * environment is ever written into its commands: numbers go through data
+ * files the script names by fixed relative names, the script runs in the
+ * output directory, and body names appear in titles only after every
+ * character outside a small safe set is replaced.  gnuplot is started
+ * without a shell and reads its script from a pipe. */
+
+/* A name for a title: letters, digits, space and - _ . , : + / ( ) [ ]
+ * are kept, anything else (quotes, backquotes, backslash, @, $, control
+ * characters; a non-ASCII character as a whole) becomes '?'; long names
+ * are cut.  None of the kept characters can end a single-quoted gnuplot
+ * string, and the terminal draws text without enhanced-text markup. */
+static void safe_label(char *out, size_t cap, const char *s)
 {
-    char cmd[4300];
-    snprintf(cmd, sizeof cmd, "cd '%s' && gnuplot", dir);
-    FILE *g = popen(cmd, "w");
-    if (!g) return -1;
-    fputs("set terminal pngcairo size 1000,700 font ',11'\nset grid\n", g);
-    fputs(script, g);
-    return pclose(g) == 0 ? 0 : -1;
+    size_t k = 0;
+    const size_t keep = cap > 64 ? 60 : cap - 4;
+    for (const unsigned char *p = (const unsigned char *)s; *p && k < keep; p++) {
+        unsigned char c = *p;
+        if ((c & 0xC0) == 0x80 && p != (const unsigned char *)s && (p[-1] & 0x80)) continue;
+        int ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                 (c && strchr(" -_.,:+/()[]", c));
+        out[k++] = ok ? (char)c : '?';
+    }
+    if (strlen(s) > k && k == keep) {
+        memcpy(out + k, "...", 3);
+        k += 3;
+    }
+    out[k] = 0;
+}
+
+/* gnuplot by PATH, without a shell; absolute entries only, since gnuplot
+ * runs in the output directory.  0 and the path, or -1. */
+static int find_gnuplot(char *out, size_t cap)
+{
+    const char *path = getenv("PATH");
+    if (!path) path = "/usr/local/bin:/usr/bin:/bin";
+    while (*path) {
+        size_t n = strcspn(path, ":");
+        if (n && path[0] == '/' && (size_t)snprintf(out, cap, "%.*s/gnuplot", (int)n, path) < cap &&
+            access(out, X_OK) == 0)
+            return 0;
+        path += n;
+        if (*path == ':') path++;
+    }
+    return -1;
+}
+
+/* write all of buf to fd; EPIPE (the reader is gone) is an error, not a
+ * signal, because SIGPIPE is ignored around the call */
+static int write_all(int fd, const char *buf, size_t n)
+{
+    while (n) {
+        ssize_t w = write(fd, buf, n);
+        if (w < 0 && errno == EINTR) continue;
+        if (w <= 0) return -1;
+        buf += w;
+        n -= (size_t)w;
+    }
+    return 0;
+}
+
+/* Run gnuplot (path gp) in directory dir on script.  0, or -1 with a
+ * message on stderr. */
+static int gnuplot(const char *gp, const char *dir, const char *script)
+{
+    static const char head[] = "set terminal pngcairo size 1000,700 font ',11' noenhanced\nset grid\n";
+    int dfd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dfd < 0) {
+        fprintf(stderr, "gms plot: cannot open directory %s: %s\n", dir, strerror(errno));
+        return -1;
+    }
+    /* in: the script; ex: the child's exec error, closed by a successful exec */
+    int in[2], ex[2];
+    if (pipe(in)) {
+        fprintf(stderr, "gms plot: pipe: %s\n", strerror(errno));
+        close(dfd);
+        return -1;
+    }
+    if (pipe(ex)) {
+        fprintf(stderr, "gms plot: pipe: %s\n", strerror(errno));
+        close(dfd);
+        close(in[0]);
+        close(in[1]);
+        return -1;
+    }
+    fcntl(in[1], F_SETFD, FD_CLOEXEC);
+    fcntl(ex[0], F_SETFD, FD_CLOEXEC);
+    fcntl(ex[1], F_SETFD, FD_CLOEXEC);
+    fflush(stdout);
+    fflush(stderr);
+    pid_t pid = fork();
+    if (pid == 0) {
+        int err = 0;
+        if (dup2(in[0], STDIN_FILENO) < 0) err = errno;
+        else if (fchdir(dfd)) err = errno;
+        if (!err) {
+            /* -d: no gnuplotrc or ~/.gnuplot, so the same plots everywhere */
+            char *const argv[] = {(char *)"gnuplot", (char *)"-d", NULL};
+            execv(gp, argv);
+            err = errno;
+        }
+        ssize_t w = write(ex[1], &err, sizeof err);
+        (void)w;
+        _exit(127);
+    }
+    int fork_err = errno;
+    close(in[0]);
+    close(ex[1]);
+    close(dfd);
+    if (pid < 0) {
+        fprintf(stderr, "gms plot: fork: %s\n", strerror(fork_err));
+        close(in[1]);
+        close(ex[0]);
+        return -1;
+    }
+    int child_err = 0, started = 1;
+    ssize_t r;
+    while ((r = read(ex[0], &child_err, sizeof child_err)) < 0 && errno == EINTR) {
+    }
+    close(ex[0]);
+    if (r > 0) started = 0;
+    int wrote = 0;
+    if (started) {
+        struct sigaction ign, old;
+        memset(&ign, 0, sizeof ign);
+        ign.sa_handler = SIG_IGN;
+        sigemptyset(&ign.sa_mask);
+        sigaction(SIGPIPE, &ign, &old);
+        wrote = write_all(in[1], head, sizeof head - 1) == 0 && write_all(in[1], script, strlen(script)) == 0;
+        sigaction(SIGPIPE, &old, NULL);
+    }
+    close(in[1]);
+    int st = 0;
+    while (waitpid(pid, &st, 0) < 0) {
+        if (errno != EINTR) {
+            fprintf(stderr, "gms plot: waiting for gnuplot: %s\n", strerror(errno));
+            return -1;
+        }
+    }
+    if (!started) {
+        fprintf(stderr, "gms plot: cannot run %s in %s: %s\n", gp, dir, strerror(child_err));
+        return -1;
+    }
+    if (WIFSIGNALED(st)) {
+        fprintf(stderr, "gms plot: gnuplot was killed by signal %d\n", WTERMSIG(st));
+        return -1;
+    }
+    if (!WIFEXITED(st) || WEXITSTATUS(st) != 0) {
+        fprintf(stderr, "gms plot: gnuplot exited with status %d\n", WIFEXITED(st) ? WEXITSTATUS(st) : -1);
+        return -1;
+    }
+    if (!wrote) {
+        fprintf(stderr, "gms plot: gnuplot did not read its whole script\n");
+        return -1;
+    }
+    return 0;
+}
+
+/* dir/name into p, refusing a path that does not fit */
+static int join(char *p, size_t cap, const char *dir, const char *name)
+{
+    if ((size_t)snprintf(p, cap, "%s/%s", dir, name) < cap) return 0;
+    fprintf(stderr, "gms plot: path too long: %s/%s\n", dir, name);
+    return -1;
+}
+
+/* approach, range and profile from the vehicle's and the target's states */
+static int plot_pair(const char *gp, const char *dir, const series *V, const series *T, char *path, size_t pcap)
+{
+    if (join(path, pcap, dir, "plot_rel.dat")) return -1;
+    FILE *f = fopen(path, "w");
+    if (!f) {
+        fprintf(stderr, "gms plot: cannot write %s\n", path);
+        return -1;
+    }
+    fprintf(f, "# t vbar rbar_up cross range range_rate\n");
+    for (int k = 0; k < V->n; k++) {
+        const double *a = &V->s[13 * k], *b = &T->s[13 * k];
+        double r[3] = {b[0], b[1], b[2]}, v[3] = {b[3], b[4], b[5]};
+        double d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]}, dv[3] = {a[3] - b[3], a[4] - b[4], a[5] - b[5]};
+        /* target LVLH: Z = -r, Y = (v x r)/|v x r|, X = Y x Z */
+        double Z[3] = {-r[0], -r[1], -r[2]}, Y[3], X[3];
+        unit(Z);
+        cross(v, r, Y);
+        unit(Y);
+        cross(Y, Z, X);
+        double rho = sqrt(dot(d, d));
+        double rdot = rho > 0 ? dot(d, dv) / rho : 0;
+        fprintf(f, "%.9g %.9g %.9g %.9g %.9g %.9g\n", V->t[k] - V->t[0], dot(d, X), -dot(d, Z), dot(d, Y), rho, rdot);
+    }
+    if (fclose(f)) {
+        fprintf(stderr, "gms plot: cannot write %s\n", path);
+        return -1;
+    }
+    char lv[80], lt[80], sc[4096];
+    safe_label(lv, sizeof lv, V->name);
+    safe_label(lt, sizeof lt, T->name);
+    snprintf(sc, sizeof sc,
+             "$target << EOD\n0 0\nEOD\n"
+             "set output 'approach.png'\nset title 'Approach of \"%s\" in the LVLH frame of \"%s\"'\n"
+             "set xlabel 'V-bar (+ ahead of the target; length unit of the scenario)'\n"
+             "set ylabel 'R-bar up (+ away from Earth; scale differs from V-bar)'\nset key bottom right\n"
+             "plot 'plot_rel.dat' u 2:3 w l lw 2 t 'vehicle CG', $target u 1:2 w p pt 7 ps 2 t 'target'\n"
+             "set key top right\nset output 'range.png'\nset title 'Range and range rate'\nset xlabel 'time (s)'\n"
+             "set ylabel 'range (CG to CG)'\nset y2label 'range rate'\nset y2tics\nset ytics nomirror\n"
+             "plot 'plot_rel.dat' u 1:5 w l lw 2 t 'range', '' u 1:6 axes x1y2 w l t 'range rate'\n"
+             "unset y2tics\nunset y2label\nset ytics mirror\n"
+             "set output 'profile.png'\nset title 'Closing rate against range (log-log)'\nset xlabel 'range (CG to CG)'\n"
+             "set ylabel 'closing rate (-range rate)'\nset logscale xy\nset xrange [1:*]\nset yrange [0.01:20]\n"
+             "plot 'plot_rel.dat' u 5:(-$6 > 0 ? -$6 : 1/0) w l lw 2 t 'flown', "
+             "[1:*] (x/1000 > 0.1 ? x/1000 : 0.1) w l dt 2 lw 2 t 'profile: range/1000, floor 0.1'\n"
+             "unset logscale\nset xrange [*:*]\nset yrange [*:*]\n",
+             lv, lt);
+    return gnuplot(gp, dir, sc);
+}
+
+/* The DAP's attitude errors and the jets from outputs.csv, copied as
+ * numbers into plot_out.dat (t - t0, roll, pitch, yaw, deadband, primary,
+ * vernier; NaN for what is missing, which gnuplot leaves out).  Adds the
+ * plots drawn to *drawn; -1 if one failed. */
+static int plot_outputs(const char *gp, const char *dir, char *path, size_t pcap, int *drawn)
+{
+    if (join(path, pcap, dir, "outputs.csv")) return -1;
+    FILE *f = fopen(path, "r");
+    char *line = NULL, **fl = NULL;
+    size_t cap = 0;
+    int fcap = 0, n = -1;
+    if (f && !csv_record(f, &line, &cap)) n = csv_fields(line, &fl, &fcap);
+    if (n < 0) {
+        fprintf(stderr, "gms plot: no model outputs (%s): attitude and jets plots skipped\n", path);
+        if (f) fclose(f);
+        free(line);
+        free(fl);
+        return 0;
+    }
+    /* column 0 is time: a match there is no output */
+    int col[6] = {find_col(fl, n, ".att_err_x"), find_col(fl, n, ".att_err_y"), find_col(fl, n, ".att_err_z"),
+                  find_col(fl, n, ".deadband"), find_col(fl, n, ".primary_on"), find_col(fl, n, ".vernier_on")};
+    int att = col[0] > 0 && col[1] > 0 && col[2] > 0 && col[3] > 0, pj = col[4] > 0, vj = col[5] > 0;
+    int rc = 0;
+    if (!att) fprintf(stderr, "gms plot: no DAP attitude errors in outputs.csv: attitude plot skipped\n");
+    if (!pj && !vj) fprintf(stderr, "gms plot: no RCS firing columns in outputs.csv: jets plot skipped\n");
+    if (att || pj || vj) {
+        char dpath[4200];
+        FILE *o = join(dpath, sizeof dpath, dir, "plot_out.dat") ? NULL : fopen(dpath, "w");
+        if (!o) {
+            fprintf(stderr, "gms plot: cannot write %s/plot_out.dat\n", dir);
+            rc = -1;
+        } else {
+            fprintf(o, "# t roll pitch yaw deadband primary vernier\n");
+            double t0 = NAN;
+            while (!csv_record(f, &line, &cap)) {
+                int m = csv_fields(line, &fl, &fcap);
+                if (m < 1 || !*fl[0]) continue;
+                double t = strtod(fl[0], NULL);
+                if (!isfinite(t)) continue;
+                if (isnan(t0)) t0 = t;
+                fprintf(o, "%.9g", t - t0);
+                for (int i = 0; i < 6; i++) {
+                    double v = col[i] > 0 && col[i] < m && *fl[col[i]] ? strtod(fl[col[i]], NULL) : NAN;
+                    if (isfinite(v)) fprintf(o, " %.9g", v);
+                    else fputs(" NaN", o);
+                }
+                fputc('\n', o);
+            }
+            if (fclose(o)) {
+                fprintf(stderr, "gms plot: cannot write %s\n", dpath);
+                rc = -1;
+            }
+        }
+    }
+    fclose(f);
+    free(line);
+    free(fl);
+    if (rc) return rc;
+    if (att) {
+        static const char sc[] =
+            "set output 'attitude.png'\nset title 'Attitude errors and deadband'\n"
+            "set xlabel 'time (s)'\nset ylabel 'error (as logged by the DAP)'\n"
+            "plot 'plot_out.dat' u 1:2 w l t 'roll', '' u 1:3 w l t 'pitch', '' u 1:4 w l t 'yaw', "
+            "'' u 1:5 w l lc 'black' dt 2 t 'deadband', '' u 1:(-$5) w l lc 'black' dt 2 notitle\n";
+        if (gnuplot(gp, dir, sc)) rc = -1;
+        else ++*drawn;
+    }
+    if (pj || vj) {
+        char sc[1024];
+        snprintf(sc, sizeof sc,
+                 "set output 'jets.png'\nset title 'RCS jets firing'\nset xlabel 'time (s)'\nset ylabel 'jets on'\n"
+                 "plot %s%s%s\n",
+                 pj ? "'plot_out.dat' u 1:6 w steps t 'primary'" : "", pj && vj ? ", " : "",
+                 vj ? "'plot_out.dat' u 1:7 w steps t 'vernier'" : "");
+        if (gnuplot(gp, dir, sc)) rc = -1;
+        else ++*drawn;
+    }
+    return rc;
 }
 
 int gms_plot_main(const char *dir)
 {
-    if (system("command -v gnuplot >/dev/null 2>&1") != 0) {
+    char gp[4200];
+    if (find_gnuplot(gp, sizeof gp)) {
         fprintf(stderr, "gms plot: gnuplot is not installed (Debian: apt-get install gnuplot-nox); no plots drawn\n");
         return 1;
     }
     char path[4200];
-    snprintf(path, sizeof path, "%s/states.csv", dir);
+    if (join(path, sizeof path, dir, "states.csv")) return 1;
     series *S = NULL;
     int ns = 0;
     if (load_states(path, &S, &ns)) {
@@ -180,104 +523,13 @@ int gms_plot_main(const char *dir)
     }
     int drawn = 0, rc = 0;
     if (iv >= 0 && it >= 0 && S[iv].n == S[it].n) {
-        snprintf(path, sizeof path, "%s/plot_rel.dat", dir);
-        FILE *f = fopen(path, "w");
-        if (!f) {
-            fprintf(stderr, "gms plot: cannot write %s\n", path);
-            return 1;
-        }
-        fprintf(f, "# t vbar rbar_up cross range range_rate\n");
-        for (int k = 0; k < S[iv].n; k++) {
-            const double *a = &S[iv].s[13 * k], *b = &S[it].s[13 * k];
-            double r[3] = {b[0], b[1], b[2]}, v[3] = {b[3], b[4], b[5]};
-            double d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]}, dv[3] = {a[3] - b[3], a[4] - b[4], a[5] - b[5]};
-            /* target LVLH: Z = -r, Y = (v x r)/|v x r|, X = Y x Z */
-            double Z[3] = {-r[0], -r[1], -r[2]}, Y[3], X[3];
-            unit(Z);
-            cross(v, r, Y);
-            unit(Y);
-            cross(Y, Z, X);
-            double rho = sqrt(dot(d, d));
-            double rdot = rho > 0 ? dot(d, dv) / rho : 0;
-            fprintf(f, "%.9g %.9g %.9g %.9g %.9g %.9g\n", S[iv].t[k] - S[iv].t[0], dot(d, X), -dot(d, Z), dot(d, Y), rho,
-                    rdot);
-        }
-        fclose(f);
-        char sc[4096];
-        snprintf(sc, sizeof sc,
-                 "set output 'approach.png'\nset title 'Approach of \"%s\" in the LVLH frame of \"%s\"'\n"
-                 "set xlabel 'V-bar (+ ahead of the target; length unit of the scenario)'\n"
-                 "set ylabel 'R-bar up (+ away from Earth; scale differs from V-bar)'\nset key bottom right\n"
-                 "plot 'plot_rel.dat' u 2:3 w l lw 2 t 'vehicle CG', '< echo 0 0' u 1:2 w p pt 7 ps 2 t 'target'\n"
-                 "set key top right\nset output 'range.png'\nset title 'Range and range rate'\nset xlabel 'time (s)'\n"
-                 "set ylabel 'range (CG to CG)'\nset y2label 'range rate'\nset y2tics\nset ytics nomirror\n"
-                 "plot 'plot_rel.dat' u 1:5 w l lw 2 t 'range', '' u 1:6 axes x1y2 w l t 'range rate'\n"
-                 "unset y2tics\nunset y2label\nset ytics mirror\n"
-                 "set output 'profile.png'\nset title 'Closing rate against range (log-log)'\nset xlabel 'range (CG to CG)'\n"
-                 "set ylabel 'closing rate (-range rate)'\nset logscale xy\nset xrange [1:*]\nset yrange [0.01:20]\n"
-                 "plot 'plot_rel.dat' u 5:(-$6 > 0 ? -$6 : 1/0) w l lw 2 t 'flown', "
-                 "[1:*] (x/1000 > 0.1 ? x/1000 : 0.1) w l dt 2 lw 2 t 'profile: range/1000, floor 0.1'\n"
-                 "unset logscale\nset xrange [*:*]\nset yrange [*:*]\n",
-                 S[iv].name, S[it].name);
-        if (gnuplot(dir, sc)) rc = 1;
+        if (plot_pair(gp, dir, &S[iv], &S[it], path, sizeof path)) rc = 1;
         else drawn += 3;
     } else {
         fprintf(stderr, "gms plot: no vehicle/target pair in states.csv: approach, range and profile plots skipped\n");
     }
-    /* model outputs */
-    snprintf(path, sizeof path, "%s/outputs.csv", dir);
-    FILE *f = fopen(path, "r");
-    char *line = malloc(1 << 20);
-    if (f && line && fgets(line, 1 << 20, f)) {
-        char *fl[512];
-        int n = csv_fields(line, fl, 512);
-        cols c;
-        c.n = n;
-        c.name = fl;
-        int ex = find_col(&c, ".att_err_x"), ey = find_col(&c, ".att_err_y"), ez = find_col(&c, ".att_err_z"),
-            db = find_col(&c, ".deadband");
-        int pj = find_col(&c, ".primary_on"), vj = find_col(&c, ".vernier_on");
-        char sc[4096];
-        if (ex > 0 && ey > 0 && ez > 0 && db > 0) {
-            snprintf(sc, sizeof sc,
-                     "set datafile separator ','\nset output 'attitude.png'\nset title 'Attitude errors and deadband'\n"
-                     "set xlabel 'time (s)'\nset ylabel 'error (as logged by the DAP)'\nstats 'outputs.csv' u 1 nooutput\nt0 = STATS_min\n"
-                     "plot 'outputs.csv' u ($1-t0):%d w l t 'roll', '' u ($1-t0):%d w l t 'pitch', '' u ($1-t0):%d w l t 'yaw', "
-                     "'' u ($1-t0):%d w l lc 'black' dt 2 t 'deadband', '' u ($1-t0):(-$%d) w l lc 'black' dt 2 notitle\n",
-                     ex + 1, ey + 1, ez + 1, db + 1, db + 1);
-            if (gnuplot(dir, sc)) rc = 1;
-            else drawn++;
-        } else {
-            fprintf(stderr, "gms plot: no DAP attitude errors in outputs.csv: attitude plot skipped\n");
-        }
-        if (pj > 0 || vj > 0) {
-            /* build the plot line explicitly (two optional series) */
-            char pl[512];
-            int k = 0;
-            if (pj > 0) k += snprintf(pl + k, sizeof pl - (size_t)k, "'outputs.csv' u ($1-t0):%d w steps t 'primary'", pj + 1);
-            if (vj > 0)
-                k += snprintf(pl + k, sizeof pl - (size_t)k, "%s'outputs.csv' u ($1-t0):%d w steps t 'vernier'",
-                              k ? ", " : "", vj + 1);
-            snprintf(sc, sizeof sc,
-                     "set datafile separator ','\nset output 'jets.png'\nset title 'RCS jets firing'\n"
-                     "set xlabel 'time (s)'\nset ylabel 'jets on'\nstats 'outputs.csv' u 1 nooutput\nt0 = STATS_min\n"
-                     "plot %s\n",
-                     pl);
-            if (gnuplot(dir, sc)) rc = 1;
-            else drawn++;
-        } else {
-            fprintf(stderr, "gms plot: no RCS firing columns in outputs.csv: jets plot skipped\n");
-        }
-    } else {
-        fprintf(stderr, "gms plot: no model outputs (%s): attitude and jets plots skipped\n", path);
-    }
-    if (f) fclose(f);
-    free(line);
-    for (int i = 0; i < ns; i++) {
-        free(S[i].t);
-        free(S[i].s);
-    }
-    free(S);
+    free_series(S, ns);
+    if (plot_outputs(gp, dir, path, sizeof path, &drawn)) rc = 1;
     printf("gms plot: %d plot%s in %s/\n", drawn, drawn == 1 ? "" : "s", dir);
     return rc ? 2 : 0;
 }
