@@ -3,6 +3,8 @@
  * outputs cli.md fixes; options, -D precedence, includes, events, exit
  * codes, write errors, signals and determinism. */
 #include "t.h"
+#include "gms/io.h"
+#include <math.h>
 #include <signal.h>
 #include <stdlib.h>
 #include <sys/stat.h>
@@ -209,21 +211,17 @@ static void section8(void)
             "components");
     T_CHECK(contains(out, "matrix corrected to the nearest rotation"), "correction reported");
     free(out);
-    /* the file as printed: models resolve when the model table has them */
+    /* the file as printed: all four models resolve and check succeeds */
     snprintf(cmd, sizeof cmd, "check '%s'", src);
     int rc = gms(cmd);
     out = read_file("out.txt");
     char *err = read_file("err.txt");
-    if (rc == 0) {
-        T_CHECK(contains(out, "models (4)"), "four models:\n%s", out);
-        T_CHECK(contains(out, "\"Shuttle RCS\": OrbRCS") && contains(out, "\"Shuttle Radar\": Radar") &&
-                    contains(out, "\"Shuttle DAP\": OrbDAP") && contains(out, "\"Shuttle Guidance\": OrbGuid"),
-                "model instances");
-    } else {
-        /* every model keyword without a model is a located error */
-        T_CHECK(rc == 1, "exit");
-        T_CHECK(contains(err, "rendezvous.sim:101:1: error:"), "%s", err ? err : "");
-    }
+    T_CHECK(rc == 0, "check of the section-8 example: exit %d\n%s", rc, err ? err : "");
+    T_CHECK(contains(out, "models (4)"), "four models:\n%s", out ? out : "");
+    T_CHECK(contains(out, "\"Shuttle RCS\": OrbRCS"), "OrbRCS listed");
+    T_CHECK(contains(out, "\"Shuttle Radar\": Radar"), "Radar listed");
+    T_CHECK(contains(out, "\"Shuttle DAP\": OrbDAP"), "OrbDAP listed");
+    T_CHECK(contains(out, "\"Shuttle Guidance\": OrbGuid"), "OrbGuid listed");
     free(out);
     free(err);
 }
@@ -359,6 +357,319 @@ static void signals(void)
     }
 }
 
+/* the value of column `col` (by header name) in the outputs.csv row at
+ * time t; NAN if either is missing */
+static double csv_value(const char *csv, const char *col, double t)
+{
+    if (!csv) return NAN;
+    const char *e = strchr(csv, '\n');
+    int idx = -1, i = 0;
+    size_t n = strlen(col);
+    for (const char *p = csv; p && p < e; i++) {
+        if (!strncmp(p, col, n) && (p[n] == ',' || p[n] == '\n')) idx = i;
+        p = strchr(p, ',');
+        if (p) p++;
+    }
+    if (idx < 0) return NAN;
+    for (const char *p = e + 1; *p;) {
+        char *q;
+        double rt = strtod(p, &q);
+        if (fabs(rt - t) < 1e-6) {
+            for (int k = 1; k < idx && q; k++) q = strchr(q + 1, ',');
+            return q && *q == ',' ? strtod(q + 1, NULL) : NAN;
+        }
+        const char *nl = strchr(p, '\n');
+        if (!nl) break;
+        p = nl + 1;
+    }
+    return NAN;
+}
+
+/* the text from `from` to the end of its print block (the blank line) */
+static char *block_of(const char *from)
+{
+    const char *e = strstr(from, "\n\n");
+    size_t n = e ? (size_t)(e - from) + 1 : strlen(from);
+    char *b = malloc(n + 1);
+    if (b) {
+        memcpy(b, from, n);
+        b[n] = 0;
+    }
+    return b;
+}
+
+/* print.txt of the section-8 example with PrintDT 5 over 20 s: the title,
+ * one block at TimeIC and every 5 s, each with every model's Print; the
+ * Radar's and OrbGuid's numbers agree with outputs.csv */
+static void print_file(void)
+{
+    char cmd[1024], *root = getenv("GMS_ROOT");
+    snprintf(cmd, sizeof cmd, "run '%s/examples/rendezvous.sim' --quiet --duration 20 --out p8 -D PrintDT=5",
+             root ? root : ".");
+    T_CHECK(gms(cmd) == 0, "run");
+    char *pr = read_file("p8/print.txt"), *csv = read_file("p8/outputs.csv");
+    T_CHECK(pr && !strncmp(pr, "Rendezvous Example\n==== t = ", 28), "title line, then the first block");
+    T_CHECK(count_lines(pr, "==== t = ") == 5, "5 blocks: %d", count_lines(pr, "==== t = "));
+    T_CHECK(count_lines(pr, "model \"Shuttle Radar\" (Radar)") == 5, "Radar prints in every block");
+    T_CHECK(count_lines(pr, "model \"Shuttle Guidance\" (OrbGuid)") == 5, "OrbGuid prints in every block");
+    for (int k = 0; k <= 4; k++) {
+        double t = 16939373.4 + 5.0 * k;
+        char head[128];
+        snprintf(head, sizeof head, "\n==== t = %.6f s (elapsed %.3f s) ====\n", t, 5.0 * k);
+        const char *h = pr ? strstr(pr, head) : NULL;
+        T_CHECK(h != NULL, "block header %s", head + 1);
+        if (!h) continue;
+        char *b = block_of(h + 1);
+        T_CHECK(contains(b, "body \"Shuttle\"\n  r = (") && contains(b, "body \"Space Station\"\n  r = ("), "bodies");
+        const char *r = strstr(b, "model \"Shuttle Radar\" (Radar)\n  t = ");
+        const char *g = strstr(b, "model \"Shuttle Guidance\" (OrbGuid)\n  phase ");
+        T_CHECK(r && g, "Radar and OrbGuid text in block %d:\n%s", k, b);
+        if (r && k > 0) {
+            /* the radar measures every cycle: its time is the block's */
+            double rt = NAN, range = NAN, rr = NAN;
+            char valid[16] = "";
+            int got = sscanf(r + 35, "%lf %15s range %lf range rate %lf", &rt, valid, &range, &rr);
+            T_CHECK(got == 4, "radar fields: %.120s", r);
+            T_NEAR(rt, t, 5e-4);
+            T_CHECK(!strcmp(valid, "valid"), "valid: %s", valid);
+            T_NEAR(range, csv_value(csv, "Shuttle Radar.range", t), 5e-4);
+            T_NEAR(rr, csv_value(csv, "Shuttle Radar.range_rate", t), 5e-5);
+            T_CHECK(contains(r, " deg  el ") && contains(r, " deg/s\n"), "az, el and rates");
+        }
+        if (g) {
+            T_CHECK(contains(g, ", goal dock, autopilot "), "phase line");
+            const char *er = strstr(g, "  estimated range ");
+            double range = NAN, prop = NAN;
+            T_CHECK(er && sscanf(er, "  estimated range %lf ft", &range) == 1, "estimated range line");
+            const char *pp = strstr(g, ", propellant ");
+            T_CHECK(pp && sscanf(pp, ", propellant %lf lbm", &prop) == 1, "propellant");
+            T_CHECK(contains(g, "  pulses (body X Y Z) ") && contains(g, "  delta-v "), "pulses and delta-v lines");
+            if (k > 0) {
+                T_NEAR(range, csv_value(csv, "Shuttle Guidance.range", t), 5e-4);
+                T_NEAR(prop, csv_value(csv, "Shuttle Guidance.propellant", t), 5e-3);
+            }
+        }
+        free(b);
+    }
+    free(pr);
+    free(csv);
+}
+
+/* fields of a CSV line (no quoted fields) */
+static int csv_count(const char *line)
+{
+    int n = 1;
+    for (const char *p = line; *p && *p != '\n'; p++) n += *p == ',';
+    return n;
+}
+
+/* n Thrusters with 250-character names (the limit is 255), and 250 with
+ * short names (more than 480 columns): check and run succeed, and
+ * outputs.csv has every column in header and rows */
+static void many_models(void)
+{
+    for (int pass = 0; pass < 3; pass++) {
+        int n = pass ? 250 : 200, w = pass == 2 ? 1 : 246;
+        size_t cap = (size_t)n * 400 + 1024;
+        char *t = malloc(cap), name[300];
+        size_t k = (size_t)snprintf(t, cap, "Units \"SI\"\nGravity Off\n#define deltaT 0.5\n#define Duration 2\n"
+                                            "#define LogDT 1\nFrame \"b\"\n"
+                                            "Body \"V\"\nPos 0, 0, 0\nVel 0, 0, 0\nTstate \"inertial\" Integ \"RK4\"\n"
+                                            "Rstate \"b\" Integ \"RK4\"\nQuat \"inertial\" Integ \"RK4\"\n"
+                                            "Mprop \"m\" Frame \"b\"\nMass 50\nInertia 10, 10, 10, 0, 0, 0\n"
+                                            "Fvect \"F\" Frame \"b\"\nMvect \"M\" Frame \"b\"\n");
+        for (int i = 0; i < n; i++) {
+            snprintf(name, sizeof name, "T%03d_%0*d", i, w, 0);
+            k += (size_t)snprintf(t + k, cap - k, "Thruster \"%s\" Vehicle \"V\" Frame \"b\" Force 1, 0, 0\n", name);
+        }
+        write_file("many.sim", t);
+        free(t);
+        T_CHECK(gms("check many.sim") == 0, "check %d", n);
+        int rc = gms("run many.sim --quiet --out many");
+        char *err = read_file("err.txt");
+        T_CHECK(rc == 0, "run with %d thrusters: exit %d\n%.300s", n, rc, err ? err : "");
+        T_CHECK(!contains(err, "no error"), "no \"no error\" message");
+        free(err);
+        char *csv = read_file("many/outputs.csv");
+        int rows = 0, cols_ok = 1;
+        for (const char *p = csv; p && *p;) {
+            if (csv_count(p) != 1 + 2 * n) cols_ok = 0;
+            rows++;
+            const char *e = strchr(p, '\n');
+            p = e ? e + 1 : NULL;
+        }
+        T_CHECK(cols_ok, "every line of outputs.csv has %d fields", 1 + 2 * n);
+        T_CHECK(rows == 4, "header and rows at 0, 1, 2 s: %d lines", rows);
+        snprintf(name, sizeof name, ",T%03d_%0*d.impulse\n", n - 1, w, 0);
+        T_CHECK(contains(csv, name), "last column %s", name + 1);
+        T_CHECK(contains(csv, "\n2,1,"), "final row");
+        free(csv);
+    }
+}
+
+/* A model output that becomes non-finite is a fault in that cycle: exit 2,
+ * time, model and output named; outputs.csv never holds inf or nan. */
+static void nonfinite_outputs(void)
+{
+    static const char head[] = "Units \"SI\"\nGravity Off\n#define deltaT 0.5\n#define Duration 5\n#define LogDT 0\n"
+                               "Frame \"b\"\nBody \"V\"\nPos 0, 0, 0\nVel 0, 0, 0\nTstate \"inertial\" Integ \"RK4\"\n"
+                               "Rstate \"b\" Integ \"RK4\"\nQuat \"inertial\" Integ \"RK4\"\n"
+                               "Mprop \"m\" Frame \"b\"\nMass 50\nInertia 10, 10, 10, 0, 0, 0\n"
+                               "Fvect \"F\" Frame \"b\"\nMvect \"M\" Frame \"b\"\n";
+    char t[2048];
+    /* |force| overflows: the impulse is inf in the first cycle */
+    snprintf(t, sizeof t, "%sThruster \"Big\" Vehicle \"V\" Frame \"b\" Force 1e307, 1e307, 0\n", head);
+    write_file("nf.sim", t);
+    int rc = gms("run nf.sim --quiet --out nf");
+    char *err = read_file("err.txt"), *csv = read_file("nf/outputs.csv"), *ev = read_file("nf/events.log");
+    T_CHECK(rc == 2, "exit %d", rc);
+    T_CHECK(contains(err, "run-time fault: t=0: model \"Big\": non-finite output \"impulse\" (inf)"), "%s",
+            err ? err : "");
+    T_CHECK(contains(ev, "run-time fault: t=0: model \"Big\": non-finite output \"impulse\""), "events.log");
+    T_CHECK(csv && !contains(csv, "inf") && !contains(csv, "nan"), "outputs.csv:\n%s", csv ? csv : "");
+    free(err);
+    free(csv);
+    free(ev);
+    /* off, 0 * inf: nan in the first cycle */
+    snprintf(t, sizeof t, "%sThruster \"Big\" Vehicle \"V\" Frame \"b\" Force 1e307, 1e307, 0\nThruster Off\n", head);
+    write_file("nf.sim", t);
+    rc = gms("run nf.sim --quiet --out nf");
+    err = read_file("err.txt");
+    T_CHECK(rc == 2 && contains(err, "t=0: model \"Big\": non-finite output \"impulse\" (") && contains(err, "nan)"),
+            "exit %d, %s", rc, err ? err : "");
+    free(err);
+    /* off until t = 1, then the impulse overflows (scale * |F| * dt): the
+     * rows before are written, then the fault */
+    snprintf(t, sizeof t, "%s#define Big_scale 1e160\nThruster \"Big\" Vehicle \"V\" Frame \"b\" Force 1e150, 0, 0\n"
+                          "Thruster Off\nAt 1 Set \"Big\" on 1\n", head);
+    write_file("nf.sim", t);
+    rc = gms("run nf.sim --quiet --out nf");
+    err = read_file("err.txt");
+    csv = read_file("nf/outputs.csv");
+    T_CHECK(rc == 2, "exit %d", rc);
+    T_CHECK(contains(err, "run-time fault: t=1: model \"Big\": non-finite output \"impulse\" (inf)"), "%s",
+            err ? err : "");
+    T_CHECK(csv && !strcmp(csv, "time,Big.on,Big.impulse\n0,0,0\n0.5,0,0\n1,0,0\n"),
+            "rows to the last good cycle:\n%s", csv ? csv : "");
+    free(err);
+    free(csv);
+}
+
+/* standard output that cannot be written, output directories that cannot
+ * be created, option values out of range */
+static void output_errors(void)
+{
+    write_file("ok.sim", BODY);
+    char cmd[1024];
+    snprintf(cmd, sizeof cmd, "cd '%s' && '%s' check ok.sim >/dev/full 2>err.txt", dir, gms_bin);
+    int st = system(cmd);
+    char *err = read_file("err.txt");
+    T_CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 2, "check >/dev/full: exit %d", WIFEXITED(st) ? WEXITSTATUS(st) : -1);
+    T_CHECK(contains(err, "standard output could not be written: No space"), "%s", err ? err : "");
+    free(err);
+    snprintf(cmd, sizeof cmd, "cd '%s' && '%s' --version >/dev/full 2>err.txt", dir, gms_bin);
+    st = system(cmd);
+    T_CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 2, "--version >/dev/full");
+    /* run's summary, too: the outputs are written, the summary is not */
+    snprintf(cmd, sizeof cmd, "cd '%s' && '%s' run ok.sim --quiet --duration 1 --out full2 >/dev/full 2>err.txt", dir,
+             gms_bin);
+    st = system(cmd);
+    T_CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 2, "run >/dev/full");
+
+    /* an output directory that cannot be created: exit 2, the reason, and
+     * no summary of a run that did not happen */
+    int rc = gms("run ok.sim --quiet --out /proc/gms-no-such-dir/x");
+    char *out = read_file("out.txt");
+    err = read_file("err.txt");
+    T_CHECK(rc == 2, "exit %d", rc);
+    T_CHECK(contains(err, "gms: error: /proc/gms-no-such-dir/x: cannot create the output directory"), "%s",
+            err ? err : "");
+    T_CHECK(out && !contains(out, "simulated") && !contains(out, "outputs in"), "no summary:\n%s", out ? out : "");
+    free(out);
+    free(err);
+    write_file("afile", "x\n");
+    rc = gms("run ok.sim --quiet --out afile");
+    err = read_file("err.txt");
+    T_CHECK(rc == 2 && contains(err, "afile: cannot create the output directory"), "a file in the way: %d %s", rc,
+            err ? err : "");
+    free(err);
+    rc = gms("run ok.sim --quiet --out afile/sub");
+    err = read_file("err.txt");
+    T_CHECK(rc == 2 && contains(err, "afile/sub: cannot create the output directory (afile/sub: Not a directory)"),
+            "a file as parent: %d %s", rc, err ? err : "");
+    free(err);
+
+    /* options that are no time or interval */
+    static const char *const badopt[][2] = {{"--duration inf", "--duration must be finite"},
+                                            {"--duration nan", "--duration needs a number"},
+                                            {"--duration -1", "--duration must be >= 0"},
+                                            {"--duration 1e999", "--duration needs a number"},
+                                            {"--log-dt inf", "--log-dt must be finite"},
+                                            {"--log-dt -0.5", "--log-dt must be >= 0"}};
+    for (size_t i = 0; i < sizeof badopt / sizeof badopt[0]; i++) {
+        snprintf(cmd, sizeof cmd, "run ok.sim --quiet --out bo %s", badopt[i][0]);
+        rc = gms(cmd);
+        err = read_file("err.txt");
+        T_CHECK(rc == 1 && contains(err, badopt[i][1]), "%s: exit %d, %s", badopt[i][0], rc, err ? err : "");
+        free(err);
+    }
+    /* a log interval too long for a step count: only the samples at TimeIC
+     * and at the end */
+    write_file("big.sim", "#define deltaT 1\n#define Duration 10\n#define LogDT 1e300\n#define PrintDT 1e300\n"
+                          "Body \"B\"\nPos 7000000, 0, 0\nVel 0, 7500, 0\nTstate \"inertial\" Integ \"RK4\"\n");
+    rc = gms("run big.sim --quiet --out big");
+    char *csv = read_file("big/states.csv"), *pr = read_file("big/print.txt");
+    T_CHECK(rc == 0, "LogDT 1e300: exit %d", rc);
+    T_CHECK(count_lines(csv, "0,B,") == 1 && count_lines(csv, "10,B,") == 1 && count_lines(csv, "") == 3,
+            "samples at 0 and 10 only:\n%s", csv ? csv : "");
+    T_CHECK(count_lines(pr, "==== t = ") == 2, "two print blocks");
+    free(csv);
+    free(pr);
+    rc = gms("run big.sim --quiet --out big --log-dt 1e300");
+    csv = read_file("big/states.csv");
+    T_CHECK(rc == 0 && count_lines(csv, "") == 3, "--log-dt 1e300");
+    free(csv);
+}
+
+/* gms_io_escape: every control character escaped, and text cut only
+ * between escapes so it can be written in pieces */
+static void escape(void)
+{
+    char out[64];
+    size_t used = 0;
+    size_t n = gms_io_escape(out, sizeof out, "a\x01" "b\n\\\x7f\t", 7, &used);
+    T_CHECK(n == 16 && used == 7 && !strcmp(out, "a\\x01b\\n\\\\\\x7f\\t"), "%s", out);
+    /* room for "a" and not for the 4 bytes of \x01 */
+    n = gms_io_escape(out, 5, "a\x01" "b", 3, &used);
+    T_CHECK(n == 1 && used == 1 && !strcmp(out, "a"), "%zu %zu %s", n, used, out);
+    n = gms_io_escape(out, 6, "a\x01" "b", 3, &used);
+    T_CHECK(n == 5 && used == 2 && !strcmp(out, "a\\x01"), "%zu %zu %s", n, used, out);
+}
+
+/* Line breaks and other control characters in a Title, a Print message or
+ * a name are escaped where a format is one line per entry. */
+static void one_line_formats(void)
+{
+    write_file("nl.sim", "#define Title \"two\\nlines\"\n#define deltaT 1\n#define Duration 3\n"
+                         "Body \"Sat\\nX\"\nPos 7000000, 0, 0\nVel 0, 7500, 0\nTstate \"inertial\" Integ \"RK4\"\n"
+                         "At 1 Print \"first\\nsecond\\tthird \\\\ end\"\n"
+                         "At 2 Stop \"halt\\nnow\"\n");
+    int rc = gms("run nl.sim --quiet --out nl");
+    char *err = read_file("err.txt");
+    T_CHECK(rc == 0, "exit %d %s", rc, err ? err : "");
+    free(err);
+    char *ev = read_file("nl/events.log"), *pr = read_file("nl/print.txt"), *out = read_file("out.txt");
+    T_CHECK(ev && !strcmp(ev, "1.000000 first\\nsecond\\tthird \\\\ end\n2.000000 stop: halt\\nnow\n"), "events.log:\n%s",
+            ev ? ev : "");
+    T_CHECK(pr && !strncmp(pr, "two\\nlines\n==== t = ", 20), "print.txt title:\n%.80s", pr ? pr : "");
+    T_CHECK(contains(pr, "\nbody \"Sat\\nX\"\n  r = ("), "body name escaped in print.txt");
+    T_CHECK(out && !strncmp(out, "two\\nlines\n", 11), "summary title:\n%s", out ? out : "");
+    T_CHECK(contains(out, "s  first\\nsecond\\tthird \\\\ end\n"), "summary event line");
+    free(ev);
+    free(pr);
+    free(out);
+}
+
 int main(void)
 {
     gms_bin = getenv("GMS_BIN");
@@ -374,6 +685,12 @@ int main(void)
     T_RUN(write_errors);
     T_RUN(faults);
     T_RUN(signals);
+    T_RUN(print_file);
+    T_RUN(many_models);
+    T_RUN(nonfinite_outputs);
+    T_RUN(output_errors);
+    T_RUN(escape);
+    T_RUN(one_line_formats);
     char cmd[512];
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
     if (!t_fail && system(cmd)) t_fail++;

@@ -7,8 +7,10 @@
  * Without FILE, `gms run` runs the built-in section-8 rendezvous. */
 #include "gms/gms.h"
 #include "gms/init.h"
+#include "gms/io.h"
 #include "gms/run.h"
 #include <errno.h>
+#include <math.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -50,8 +52,15 @@ typedef struct summary {
 static void on_log(void *ctx, double t, const char *msg)
 {
     summary *s = ctx;
-    if (s->n < 64) snprintf(s->lines[s->n++], sizeof s->lines[0], "T+%10.2f s  %s", t - s->t0, msg);
-    else s->dropped++;
+    if (s->n < 64) {
+        /* one line each, as in events.log */
+        char *l = s->lines[s->n++];
+        int k = snprintf(l, sizeof s->lines[0], "T+%10.2f s  ", t - s->t0);
+        if (k > 0 && (size_t)k < sizeof s->lines[0])
+            gms_io_escape(l + k, sizeof s->lines[0] - (size_t)k, msg, strlen(msg), NULL);
+    } else {
+        s->dropped++;
+    }
 }
 
 static void on_progress(void *ctx, double t, double frac, double speed)
@@ -61,6 +70,7 @@ static void on_progress(void *ctx, double t, double frac, double speed)
     fflush(stderr);
 }
 
+/* a finite number >= 0 (a time or an interval) */
 static int parse_num(const char *opt, const char *s, double *v)
 {
     char *e;
@@ -70,7 +80,28 @@ static int parse_num(const char *opt, const char *s, double *v)
         fprintf(stderr, "gms: error: %s needs a number (got \"%s\")\n", opt, s);
         return -1;
     }
+    if (!isfinite(*v)) {
+        fprintf(stderr, "gms: error: %s must be finite (got \"%s\")\n", opt, s);
+        return -1;
+    }
+    if (*v < 0) {
+        fprintf(stderr, "gms: error: %s must be >= 0 (got \"%s\")\n", opt, s);
+        return -1;
+    }
     return 0;
+}
+
+/* A listing or summary that could not be written is an output error
+ * (exit 2), like a run's output file: stdout is checked before exit. */
+static int finish(int code)
+{
+    errno = 0;
+    int bad = fflush(stdout) != 0 || ferror(stdout);
+    if (bad) {
+        fprintf(stderr, "gms: error: standard output could not be written: %s\n", strerror(errno ? errno : EIO));
+        return code ? code : 2;
+    }
+    return code;
 }
 
 int gms_plot_main(const char *dir);
@@ -84,11 +115,11 @@ int main(int argc, char **argv)
     const char *cmd = argv[1];
     if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help")) {
         usage(stdout);
-        return 0;
+        return finish(0);
     }
     if (!strcmp(cmd, "--version")) {
         printf("gms %s\n", GMS_VERSION);
-        return 0;
+        return finish(0);
     }
     if (!strcmp(cmd, "plot")) {
         if (argc != 3) {
@@ -129,15 +160,13 @@ int main(int argc, char **argv)
             const char *v = argv[++i];
             if (!strcmp(a, "--out")) out = v;
             else if (!strcmp(a, "--duration")) {
-                if (parse_num(a, v, &duration) || duration < 0) {
-                    if (duration < 0) fprintf(stderr, "gms: error: --duration must be >= 0\n");
+                if (parse_num(a, v, &duration)) {
                     gms_scenario_free(sc);
                     return 1;
                 }
                 has_dur = 1;
             } else {
-                if (parse_num(a, v, &logdt) || logdt < 0) {
-                    if (logdt < 0) fprintf(stderr, "gms: error: --log-dt must be >= 0\n");
+                if (parse_num(a, v, &logdt)) {
                     gms_scenario_free(sc);
                     return 1;
                 }
@@ -178,7 +207,7 @@ int main(int argc, char **argv)
         gms_scenario_describe(sc, stdout);
         printf("\n%d warning%s\n", gms_diags_warnings(d), gms_diags_warnings(d) == 1 ? "" : "s");
         gms_scenario_free(sc);
-        return 0;
+        return finish(0);
     }
     /* output directory: ./<file's base name>.out/ */
     char outbuf[4096];
@@ -218,8 +247,16 @@ int main(int argc, char **argv)
     gms_sim *sim = gms_scenario_sim(sc);
     int st = gms_run(sim, &o, &res);
     if (tty) fprintf(stderr, "\r%60s\r", "");
+    if (!res.started) {
+        /* nothing was run: no summary of a run that did not happen */
+        fprintf(stderr, "gms: error: %s\n", res.msg);
+        gms_scenario_free(sc);
+        return st == GMS_EINPUT ? 1 : 2;
+    }
 
-    printf("%s\n", p->title);
+    char title[4 * sizeof p->title];
+    gms_io_escape(title, sizeof title, p->title, strlen(p->title), NULL);
+    printf("%s\n", title);
     printf("  simulated %.3f s in %lld steps of %g s (t = %.3f .. %.3f)\n", res.t_end - p->t0, (long long)res.steps,
            p->h, p->t0, res.t_end);
     if (res.wall > 0)
@@ -245,6 +282,6 @@ int main(int argc, char **argv)
         code = 2;
     }
     gms_scenario_free(sc);
-    return code;
+    return finish(code);
 }
 

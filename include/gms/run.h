@@ -25,6 +25,8 @@ typedef struct gms_run_opts {
 typedef struct gms_run_result {
     int status;                  /* 0, GMS_ERUN, GMS_EIO, or GMS_EINPUT */
     int signal;                  /* the signal that stopped it, or 0 */
+    int started;                 /* 1 once the outputs were opened: 0 means
+                                    nothing was run or written */
     int64_t steps;
     double t_end, wall;
     char msg[1024];

@@ -30,7 +30,11 @@ typedef struct channel {
     size_t cap;
     size_t head, tail;     /* head: producer, tail: consumer (monotonic) */
     int err;               /* errno of the first failure */
-    char line[1024];
+    /* the I/O thread's copy of one binary record and its text, sized by
+     * gms_io_reserve for the largest record the channel takes */
+    unsigned char *rec;
+    char *line;
+    size_t rec_cap, line_cap;
 } channel;
 
 struct gms_io {
@@ -60,17 +64,23 @@ static void ring_get(const channel *c, size_t at, void *p, size_t n)
     memcpy((unsigned char *)p + k, c->buf, n - k);
 }
 
+/* the first failure of a channel: errno and a message naming the file */
+static void fail(gms_io *io, channel *c, int e, const char *what)
+{
+    pthread_mutex_lock(&io->mu);
+    if (!c->err) {
+        c->err = e;
+        snprintf(io->errmsg, sizeof io->errmsg, "%s: %s: %s", c->path, what, strerror(e));
+    }
+    pthread_cond_broadcast(&io->room);
+    pthread_mutex_unlock(&io->mu);
+}
+
 static void write_out(gms_io *io, channel *c, const void *p, size_t n)
 {
     if (c->err || !n) return;
-    if (fwrite(p, 1, n, c->f) != n) {
-        int e = errno ? errno : EIO;
-        pthread_mutex_lock(&io->mu);
-        c->err = e;
-        snprintf(io->errmsg, sizeof io->errmsg, "%s: write failed: %s", c->path, strerror(e));
-        pthread_cond_broadcast(&io->room);
-        pthread_mutex_unlock(&io->mu);
-    }
+    errno = 0;
+    if (fwrite(p, 1, n, c->f) != n) fail(io, c, errno ? errno : EIO, "write failed");
 }
 
 /* drain every channel; called by the I/O thread without the lock held for
@@ -89,10 +99,12 @@ static void drain(gms_io *io)
             unsigned char tmp[4096];
             size_t done = 0;
             if (h.type == REC_STATE) {
-                ring_get(c, tail + sizeof h, tmp, h.len);
-                if (io->fmt) {
-                    int n = io->fmt(io->fmt_ctx, tmp, h.len, c->line, sizeof c->line);
+                /* put() refuses records larger than rec_cap */
+                ring_get(c, tail + sizeof h, c->rec, h.len);
+                if (io->fmt && !c->err) {
+                    int n = io->fmt(io->fmt_ctx, c->rec, h.len, c->line, c->line_cap);
                     if (n > 0) write_out(io, c, c->line, (size_t)n);
+                    else if (n < 0) fail(io, c, EOVERFLOW, "a record could not be formatted");
                 }
             } else {
                 while (done < h.len) {
@@ -173,7 +185,7 @@ int gms_io_add_file(gms_io *io, const char *path, size_t ring_bytes)
         return -1;
     }
     size_t cap = 64;
-    while (cap < ring_bytes) cap *= 2;
+    while (cap < ring_bytes && cap <= SIZE_MAX / 4) cap *= 2;
     c->cap = cap;
     c->buf = malloc(cap);
     c->path = malloc(strlen(path) + 1);
@@ -181,11 +193,44 @@ int gms_io_add_file(gms_io *io, const char *path, size_t ring_bytes)
         fclose(c->f);
         free(c->buf);
         free(c->path);
-        snprintf(io->errmsg, sizeof io->errmsg, "out of memory");
+        snprintf(io->errmsg, sizeof io->errmsg, "%s: out of memory for its buffer", path);
         return -1;
     }
     strcpy(c->path, path);
-    return io->nch++;
+    int ch = io->nch++;
+    if (gms_io_reserve(io, ch, 0, 0)) return -1;   /* closed by gms_io_close */
+    return ch;
+}
+
+int gms_io_reserve(gms_io *io, int ch, size_t rec_max, size_t line_max)
+{
+    if (ch < 0 || ch >= io->nch || io->started) {
+        snprintf(io->errmsg, sizeof io->errmsg, "gms_io_reserve: bad channel %d or already started", ch);
+        return -1;
+    }
+    channel *c = &io->ch[ch];
+    /* the ring must hold a record with its header, and the header's
+     * length field is 32 bits */
+    if (rec_max > UINT32_MAX - 8 || sizeof(rec_hdr) + rec_max + 8 > c->cap) {
+        snprintf(io->errmsg, sizeof io->errmsg, "%s: a record of %zu bytes does not fit its buffer of %zu", c->path,
+                 rec_max, c->cap);
+        return -1;
+    }
+    unsigned char *r = malloc(rec_max ? rec_max : 1);
+    char *l = malloc(line_max ? line_max : 1);
+    if (!r || !l) {
+        free(r);
+        free(l);
+        snprintf(io->errmsg, sizeof io->errmsg, "%s: out of memory for its record buffers", c->path);
+        return -1;
+    }
+    free(c->rec);
+    free(c->line);
+    c->rec = r;
+    c->line = l;
+    c->rec_cap = rec_max;
+    c->line_cap = line_max;
+    return 0;
 }
 
 int gms_io_start(gms_io *io)
@@ -201,13 +246,22 @@ int gms_io_start(gms_io *io)
 
 static int put(gms_io *io, int ch, uint32_t type, const void *p, size_t n)
 {
-    if (ch < 0 || ch >= io->nch) return -1;
+    if (ch < 0 || ch >= io->nch) {
+        snprintf(io->errmsg, sizeof io->errmsg, "output channel %d is not open", ch);
+        return -1;
+    }
     channel *c = &io->ch[ch];
+    if (type == REC_STATE && n > c->rec_cap) {
+        snprintf(io->errmsg, sizeof io->errmsg, "%s: a record of %zu bytes is larger than the %zu reserved", c->path,
+                 n, c->rec_cap);
+        return -1;
+    }
     size_t need = sizeof(rec_hdr) + ((n + 7) & ~(size_t)7);
-    if (need > c->cap) {
-        /* split oversized text so it always fits */
-        if (type != REC_TEXT) return -1;
+    if (need > c->cap || n > UINT32_MAX - 8) {
+        /* split oversized text so it always fits (a record fits: checked
+         * by gms_io_reserve) */
         size_t chunk = c->cap / 2 - sizeof(rec_hdr);
+        if (chunk > ((size_t)1 << 30)) chunk = (size_t)1 << 30;
         for (size_t o = 0; o < n; o += chunk)
             if (put(io, ch, type, (const char *)p + o, n - o < chunk ? n - o : chunk)) return -1;
         return 0;
@@ -241,11 +295,7 @@ static int put(gms_io *io, int ch, uint32_t type, const void *p, size_t n)
 
 int gms_io_text(gms_io *io, int ch, const char *s, size_t n) { return put(io, ch, REC_TEXT, s, n); }
 
-int gms_io_record(gms_io *io, int ch, const void *rec, size_t n)
-{
-    if (n > 4096) return -1;
-    return put(io, ch, REC_STATE, rec, n);
-}
+int gms_io_record(gms_io *io, int ch, const void *rec, size_t n) { return put(io, ch, REC_STATE, rec, n); }
 
 /* Wait until everything queued so far is written and flushed. */
 int gms_io_flush(gms_io *io)
@@ -263,10 +313,8 @@ int gms_io_flush(gms_io *io)
     int bad = 0;
     for (int i = 0; i < io->nch; i++) {
         channel *c = &io->ch[i];
-        if (!c->err && fflush(c->f)) {
-            c->err = errno ? errno : EIO;
-            snprintf(io->errmsg, sizeof io->errmsg, "%s: write failed: %s", c->path, strerror(c->err));
-        }
+        errno = 0;
+        if (!c->err && fflush(c->f)) fail(io, c, errno ? errno : EIO, "write failed");
         if (c->err) bad = 1;
     }
     return bad ? -1 : 0;
@@ -285,6 +333,7 @@ int gms_io_close(gms_io *io, char *msg, size_t msgn)
     }
     for (int i = 0; i < io->nch; i++) {
         channel *c = &io->ch[i];
+        errno = 0;
         if (fclose(c->f) && !c->err) {
             c->err = errno ? errno : EIO;
             snprintf(io->errmsg, sizeof io->errmsg, "%s: close failed: %s", c->path, strerror(c->err));
@@ -292,6 +341,8 @@ int gms_io_close(gms_io *io, char *msg, size_t msgn)
         }
         free(c->buf);
         free(c->path);
+        free(c->rec);
+        free(c->line);
     }
     if (rc && msg && msgn) snprintf(msg, msgn, "%s", io->errmsg);
     pthread_mutex_destroy(&io->mu);
@@ -301,4 +352,38 @@ int gms_io_close(gms_io *io, char *msg, size_t msgn)
     return rc;
 }
 
-const char *gms_io_error(const gms_io *io) { return io->errmsg[0] ? io->errmsg : "no error"; }
+/* Every failure above records its message; the fallback is for a caller
+ * asking without a failure. */
+const char *gms_io_error(const gms_io *io)
+{
+    return !io ? "out of memory for the output task" : io->errmsg[0] ? io->errmsg : "no output error was recorded";
+}
+
+size_t gms_io_escape(char *out, size_t cap, const char *s, size_t n, size_t *used)
+{
+    static const char hex[] = "0123456789abcdef";
+    size_t k = 0, i = 0;
+    for (; i < n; i++) {
+        unsigned char ch = (unsigned char)s[i];
+        char e[4];
+        size_t m = 0;
+        switch (ch) {
+        case '\n': e[0] = '\\', e[1] = 'n', m = 2; break;
+        case '\r': e[0] = '\\', e[1] = 'r', m = 2; break;
+        case '\t': e[0] = '\\', e[1] = 't', m = 2; break;
+        case '\\': e[0] = '\\', e[1] = '\\', m = 2; break;
+        default:
+            if (ch < 0x20 || ch == 0x7f) {
+                e[0] = '\\', e[1] = 'x', e[2] = hex[ch >> 4], e[3] = hex[ch & 15], m = 4;
+            } else {
+                e[0] = (char)ch, m = 1;
+            }
+        }
+        if (k + m >= cap) break;   /* keep room for the NUL */
+        memcpy(out + k, e, m);
+        k += m;
+    }
+    if (cap) out[k] = 0;
+    if (used) *used = i;
+    return k;
+}

@@ -20,62 +20,100 @@ typedef struct state_rec {
     double v[13];
 } state_rec;
 
-#define MAX_OUT 480
+/* one outputs.csv row; v has one entry per column (sized at run start) */
 typedef struct out_rec {
     int32_t kind, n;      /* kind 2 */
     double t;
-    double v[MAX_OUT];
+    double v[];
 } out_rec;
+
+/* the most outputs one model reports (as event.c asks for) */
+#define MODEL_OUT_MAX 128
+/* the longest text %.17g makes of a double is 24 bytes */
+#define NUM_MAX 32
 
 typedef struct run_ctx {
     gms_sim *sim;
     gms_io *io;
     int ch_states, ch_print, ch_events, ch_outputs;
     int nout;
-    const double *outv[MAX_OUT];
+    const double **outv;  /* the outputs.csv columns */
+    out_rec *orec;
+    size_t orec_n;
     const gms_run_opts *o;
+    FILE *pf;             /* print text of one body or model, into pbuf */
     char *pbuf;
     size_t pcap;
+    char perr[128];
 } run_ctx;
 
-/* RFC 4180: quote a field that holds a comma, a quote or a line break */
+/* RFC 4180: quote a field that holds a comma, a quote or a line break.
+ * Needs cap >= 2 * strlen(s) + 3; returns the length, or -1 if it does
+ * not fit. */
 static int csv_name(char *out, size_t cap, const char *s)
 {
-    if (!strpbrk(s, ",\"\r\n")) return snprintf(out, cap, "%s", s);
-    size_t k = 0;
-    if (k < cap) out[k++] = '"';
-    for (; *s && k + 2 < cap; s++) {
+    size_t n = strlen(s), k = 0;
+    if (!strpbrk(s, ",\"\r\n")) {
+        if (n + 1 > cap) return -1;
+        memcpy(out, s, n + 1);
+        return (int)n;
+    }
+    if (2 * n + 3 > cap) return -1;
+    out[k++] = '"';
+    for (; *s; s++) {
         if (*s == '"') out[k++] = '"';
         out[k++] = *s;
     }
-    if (k < cap) out[k++] = '"';
-    if (k < cap) out[k] = 0;
+    out[k++] = '"';
+    out[k] = 0;
     return (int)k;
 }
 
-static int fmt_outputs(const out_rec *r, char *out, size_t cap)
+/* append a formatted number; -1 once the line is full */
+static int put_num(char *out, size_t cap, size_t *k, const char *fmt, double v)
 {
-    int k = snprintf(out, cap, "%.17g", r->t);
-    for (int i = 0; i < r->n && k < (int)cap; i++) k += snprintf(out + k, cap - (size_t)k, ",%.17g", r->v[i]);
-    if (k < (int)cap) k += snprintf(out + k, cap - (size_t)k, "\n");
-    return k < (int)cap ? k : -1;
+    if (*k >= cap) return -1;
+    int n = snprintf(out + *k, cap - *k, fmt, v);
+    if (n < 0 || (size_t)n >= cap - *k) return -1;
+    *k += (size_t)n;
+    return 0;
+}
+
+static int fmt_outputs(const out_rec *r, size_t n, char *out, size_t cap)
+{
+    if (n < offsetof(out_rec, v) + (size_t)r->n * sizeof(double)) return -1;
+    size_t k = 0;
+    if (put_num(out, cap, &k, "%.17g", r->t)) return -1;
+    for (int i = 0; i < r->n; i++)
+        if (put_num(out, cap, &k, ",%.17g", r->v[i])) return -1;
+    if (k + 2 > cap) return -1;
+    out[k++] = '\n';
+    return (int)k;
 }
 
 static int fmt_state(void *ctx, const void *rec, size_t n, char *out, size_t cap)
 {
     run_ctx *rc = ctx;
     const state_rec *r = rec;
-    if (n >= sizeof(int32_t) && *(const int32_t *)rec == 2) return fmt_outputs(rec, out, cap);
+    if (n >= sizeof(int32_t) && *(const int32_t *)rec == 2) return fmt_outputs(rec, n, out, cap);
     if (n != sizeof *r) return -1;
-    int k = snprintf(out, cap, "%.17g,", r->t);
-    k += csv_name(out + k, cap - (size_t)k, gms_body_name(rc->sim, r->body));
+    size_t k = 0;
+    if (put_num(out, cap, &k, "%.17g,", r->t)) return -1;
+    int q = csv_name(out + k, cap - k, gms_body_name(rc->sim, r->body));
+    if (q < 0) return -1;
+    k += (size_t)q;
     for (int i = 0; i < 13; i++) {
         int on = (i < 6) ? (r->valid & 1) : (r->valid & 2);
-        if (on) k += snprintf(out + k, cap - (size_t)k, ",%.17g", r->v[i] == 0 ? 0.0 : r->v[i]);
-        else k += snprintf(out + k, cap - (size_t)k, ",");
+        if (on) {
+            if (put_num(out, cap, &k, ",%.17g", r->v[i] == 0 ? 0.0 : r->v[i])) return -1;
+        } else {
+            if (k + 1 >= cap) return -1;
+            out[k++] = ',';
+        }
     }
-    k += snprintf(out + k, cap - (size_t)k, "\n");
-    return k < (int)cap ? k : -1;
+    if (k + 2 > cap) return -1;
+    out[k++] = '\n';
+    return (int)k;
 }
 
 static int sample(run_ctx *c)
@@ -101,85 +139,204 @@ static int sample(run_ctx *c)
         if (gms_io_record(c->io, c->ch_states, &r, sizeof r)) return -1;
     }
     if (c->nout) {
-        out_rec o;
-        o.kind = 2;
-        o.n = c->nout;
-        o.t = t;
-        for (int i = 0; i < c->nout; i++) o.v[i] = *c->outv[i];
-        size_t n = offsetof(out_rec, v) + (size_t)c->nout * sizeof(double);
-        if (gms_io_record(c->io, c->ch_outputs, &o, n)) return -1;
+        out_rec *o = c->orec;
+        o->kind = 2;
+        o->n = c->nout;
+        o->t = t;
+        for (int i = 0; i < c->nout; i++) o->v[i] = *c->outv[i];
+        if (gms_io_record(c->io, c->ch_outputs, o, c->orec_n)) return -1;
     }
     return 0;
 }
 
-/* outputs.csv: every model output, one column each ("model.field") */
-static int outputs_header(run_ctx *c, char *buf, size_t cap)
+/* outputs.csv: every model output, one column each ("model.field"); the
+ * header, the column pointers and the row record are sized from the
+ * models at run start.  An output already non-finite at TimeIC is a fault
+ * as it is in a cycle (model.c). */
+static int outputs_setup(run_ctx *c, char **hdr, size_t *hdr_n, gms_run_result *res, int *fault)
 {
     gms_sim *sim = c->sim;
-    size_t k = (size_t)snprintf(buf, cap, "time");
+    const char *names[MODEL_OUT_MAX];
+    const double *vals[MODEL_OUT_MAX];
+    size_t cap = sizeof "time\n", nout = 0;
     for (int i = 0; i < sim->nmodel; i++) {
         gms_model *m = sim->model[i];
         if (!m->cls->outputs) continue;
-        const char *names[128];
-        const double *vals[128];
-        int n = m->cls->outputs(m, names, vals, 128);
-        for (int j = 0; j < n && c->nout < MAX_OUT; j++) {
-            char col[600], q[1300];
-            snprintf(col, sizeof col, "%s.%s", gms_model_name(m), names[j]);
-            csv_name(q, sizeof q, col);
-            if (k < cap) k += (size_t)snprintf(buf + k, cap - k, ",%s", q);
+        int n = m->cls->outputs(m, names, vals, MODEL_OUT_MAX);
+        size_t ml = strlen(gms_model_name(m));
+        for (int j = 0; j < n; j++) {
+            if (!isfinite(*vals[j]) && !*fault) {
+                snprintf(res->msg, sizeof res->msg, "t=%.17g: model \"%s\": non-finite output \"%s\" (%g)",
+                         gms_sim_time(sim), gms_model_name(m), names[j], *vals[j]);
+                *fault = 1;
+            }
+            cap += 1 + 2 * (ml + 1 + strlen(names[j])) + 2;
+            nout++;
+        }
+    }
+    if (nout > (size_t)INT32_MAX / 2) {
+        snprintf(res->msg, sizeof res->msg, "%zu model outputs: more than outputs.csv can hold", nout);
+        return GMS_EINPUT;
+    }
+    char *buf = malloc(cap);
+    char *col = NULL;
+    size_t colcap = 0;
+    c->outv = malloc((nout ? nout : 1) * sizeof *c->outv);
+    c->orec_n = offsetof(out_rec, v) + nout * sizeof(double);
+    c->orec = malloc(c->orec_n);
+    if (!buf || !c->outv || !c->orec) goto nomem;
+    size_t k = 4;
+    memcpy(buf, "time", 4);
+    for (int i = 0; i < sim->nmodel; i++) {
+        gms_model *m = sim->model[i];
+        if (!m->cls->outputs) continue;
+        int n = m->cls->outputs(m, names, vals, MODEL_OUT_MAX);
+        const char *mn = gms_model_name(m);
+        for (int j = 0; j < n; j++) {
+            size_t need = strlen(mn) + 1 + strlen(names[j]) + 1;
+            if (need > colcap) {
+                free(col);
+                colcap = 2 * need;
+                col = malloc(colcap);
+                if (!col) goto nomem;
+            }
+            snprintf(col, colcap, "%s.%s", mn, names[j]);
+            buf[k++] = ',';
+            int q = csv_name(buf + k, cap - k, col);
+            if (q < 0) {   /* cannot happen: cap counts every byte */
+                snprintf(res->msg, sizeof res->msg, "outputs.csv header: size miscounted");
+                free(col);
+                free(buf);
+                return GMS_EIO;
+            }
+            k += (size_t)q;
             c->outv[c->nout++] = vals[j];
         }
     }
-    if (k < cap) k += (size_t)snprintf(buf + k, cap - k, "\n");
-    return k < cap ? (int)k : -1;
+    free(col);
+    buf[k++] = '\n';
+    *hdr = buf;
+    *hdr_n = k;
+    return 0;
+nomem:
+    free(col);
+    free(buf);
+    snprintf(res->msg, sizeof res->msg, "out of memory for %zu model output columns", nout);
+    return GMS_ENOMEM;
+}
+
+/* Text for a one-line format: prefix, s with line breaks and other control
+ * characters escaped (gms_io_escape), suffix; in pieces, so any length. */
+static int text_line(run_ctx *c, int ch, const char *prefix, const char *s, const char *suffix)
+{
+    char line[1024];
+    size_t k = (size_t)snprintf(line, sizeof line, "%s", prefix);
+    if (k >= sizeof line) k = sizeof line - 1;
+    size_t len = strlen(s), off = 0;
+    for (;;) {
+        size_t used;
+        k += gms_io_escape(line + k, sizeof line - k, s + off, len - off, &used);
+        off += used;
+        if (off == len || k + 8 >= sizeof line) {
+            if (gms_io_text(c->io, ch, line, k)) return -1;
+            k = 0;
+        }
+        if (off == len) break;
+    }
+    return gms_io_text(c->io, ch, suffix, strlen(suffix));
 }
 
 static const char *len_unit(const gms_sim *sim) { return sim->units == GMS_UNITS_SI ? "m" : "ft"; }
 
+/* a name in print.txt, with line breaks and control characters escaped */
+static void print_name(FILE *f, const char *s)
+{
+    char tmp[256];
+    size_t len = strlen(s), off = 0, used;
+    while (off < len) {
+        size_t k = gms_io_escape(tmp, sizeof tmp, s + off, len - off, &used);
+        fwrite(tmp, 1, k, f);
+        off += used;
+    }
+}
+
+/* Hand what was written to pf since the last call to print.txt.  The
+ * buffer holds one body's or one model's text, so the size of the block
+ * (the number of bodies and models) is not bounded by it; only a single
+ * model's Print text longer than the buffer is cut, with a note. */
+static int print_part(run_ctx *c)
+{
+    int flushed = fflush(c->pf) == 0;
+    long n = ftell(c->pf);
+    int over = !flushed || ferror(c->pf) || n < 0 || (size_t)n >= c->pcap - 1;
+    size_t len = n < 0 ? 0 : (size_t)n < c->pcap - 1 ? (size_t)n : c->pcap - 1;
+    if (over) {
+        /* a stream that failed may keep unwritten bytes: start afresh */
+        fclose(c->pf);
+        c->pf = fmemopen(c->pbuf, c->pcap, "w");
+    } else {
+        rewind(c->pf);
+    }
+    if (len && gms_io_text(c->io, c->ch_print, c->pbuf, len)) return -1;
+    if (over) {
+        static const char cut[] = "\n[print output truncated: one model's text is more than 1 MiB]\n";
+        if (gms_io_text(c->io, c->ch_print, cut, sizeof cut - 1)) return -1;
+    }
+    if (!c->pf) {
+        snprintf(c->perr, sizeof c->perr, "print.txt: cannot reopen the print buffer");
+        return -2;
+    }
+    return 0;
+}
+
+/* 0, -1 (gms_io_error) or -2 (c->perr) */
 static int print_all(run_ctx *c)
 {
     gms_sim *sim = c->sim;
-    FILE *f = fmemopen(c->pbuf, c->pcap, "w");
-    if (!f) return -1;
+    FILE *f = c->pf;
+    int rc;
     fprintf(f, "==== t = %.6f s (elapsed %.3f s) ====\n", gms_sim_time(sim), gms_sim_time(sim) - sim->t0);
     for (int b = 0; b < sim->nbody; b++) {
         gms_state st;
         int v = gms_body_state(sim, b, &st);
-        fprintf(f, "body \"%s\"%s\n", gms_body_name(sim, b), sim->body[b].composite >= 0 ? " (docked)" : "");
-        if (v & 1)
-            fprintf(f, "  r = (%.6f, %.6f, %.6f) %s  v = (%.6f, %.6f, %.6f) %s/s in \"%s\"\n", st.r[0], st.r[1],
-                    st.r[2], len_unit(sim), st.v[0], st.v[1], st.v[2], len_unit(sim),
-                    gms_frame_name(sim, sim->body[b].tframe));
+        fputs("body \"", f);
+        print_name(f, gms_body_name(sim, b));
+        fprintf(f, "\"%s\n", sim->body[b].composite >= 0 ? " (docked)" : "");
+        if (v & 1) {
+            fprintf(f, "  r = (%.6f, %.6f, %.6f) %s  v = (%.6f, %.6f, %.6f) %s/s in \"", st.r[0], st.r[1], st.r[2],
+                    len_unit(sim), st.v[0], st.v[1], st.v[2], len_unit(sim));
+            print_name(f, gms_frame_name(sim, sim->body[b].tframe));
+            fputs("\"\n", f);
+        }
         if (v & 2)
             fprintf(f, "  q = (%.9f, %.9f, %.9f, %.9f)  w = (%.6e, %.6e, %.6e) rad/s\n", st.q[0], st.q[1], st.q[2],
                     st.q[3], st.w[0], st.w[1], st.w[2]);
         if (sim->body[b].mass > 0) fprintf(f, "  mass = %.6f\n", sim->body[b].mass);
+        if ((rc = print_part(c))) return rc;
+        f = c->pf;
     }
     for (int i = 0; i < sim->nmodel; i++) {
         gms_model *m = sim->model[i];
         if (!m->cls->print) continue;
-        fprintf(f, "model \"%s\" (%s)\n", gms_model_name(m), m->cls->keyword);
+        fputs("model \"", f);
+        print_name(f, gms_model_name(m));
+        fprintf(f, "\" (%s)\n", m->cls->keyword);
         m->cls->print(m, f);
+        if ((rc = print_part(c))) return rc;
+        f = c->pf;
     }
     fputc('\n', f);
-    long n = ftell(f);
-    fclose(f);
-    if (n < 0) return -1;
-    if ((size_t)n >= c->pcap - 1) {
-        static const char cut[] = "[print output truncated: more than the print buffer holds]\n";
-        if (gms_io_text(c->io, c->ch_print, c->pbuf, c->pcap - 1)) return -1;
-        return gms_io_text(c->io, c->ch_print, cut, sizeof cut - 1);
-    }
-    return gms_io_text(c->io, c->ch_print, c->pbuf, (size_t)n);
+    return print_part(c);
 }
 
 static void on_log(void *ctx, double t, const char *msg)
 {
     run_ctx *c = ctx;
-    char line[1400];
-    int n = snprintf(line, sizeof line, "%.6f %s\n", t, msg);
-    if (n > 0) gms_io_text(c->io, c->ch_events, line, (size_t)n < sizeof line ? (size_t)n : sizeof line - 1);
+    char pre[400];
+    snprintf(pre, sizeof pre, "%.6f ", t);
+    /* a write error here is the channel's and ends the run at the next
+     * sample or at close */
+    text_line(c, c->ch_events, pre, msg, "\n");
     if (c->o->log) c->o->log(c->o->log_ctx, t, msg);
 }
 
@@ -190,83 +347,160 @@ static double wall_now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static int mkdir_p(const char *dir)
+/* create dir and its parents; on failure the message goes to msg */
+static int mkdir_p(const char *dir, char *msg, size_t msgn)
 {
-    char buf[4096];
     size_t n = strlen(dir);
-    if (n == 0 || n >= sizeof buf) return -1;
+    if (n == 0) {
+        snprintf(msg, msgn, "the output directory name is empty");
+        return -1;
+    }
+    char *buf = malloc(n + 1);
+    if (!buf) {
+        snprintf(msg, msgn, "out of memory");
+        return -1;
+    }
     memcpy(buf, dir, n + 1);
-    for (size_t i = 1; i <= n; i++) {
+    int rc = 0;
+    for (size_t i = 1; i <= n && !rc; i++) {
         if (buf[i] == '/' || buf[i] == 0) {
             char ch = buf[i];
             buf[i] = 0;
-            if (mkdir(buf, 0777) && errno != EEXIST) return -1;
+            if (mkdir(buf, 0777) && errno != EEXIST) {
+                snprintf(msg, msgn, "%s: cannot create the output directory (%s: %s)", dir, buf, strerror(errno));
+                rc = -1;
+            }
             buf[i] = ch;
         }
     }
+    free(buf);
+    if (rc) return rc;
     struct stat st;
-    return (stat(dir, &st) == 0 && S_ISDIR(st.st_mode)) ? 0 : -1;
+    if (stat(dir, &st)) {
+        snprintf(msg, msgn, "%s: cannot create the output directory: %s", dir, strerror(errno));
+        return -1;
+    }
+    if (!S_ISDIR(st.st_mode)) {
+        snprintf(msg, msgn, "%s: cannot create the output directory: a file of that name exists", dir);
+        return -1;
+    }
+    return 0;
+}
+
+/* Steps in the interval dt (rounded half away from zero, at least 1), or
+ * INT64_MAX ("never again") when dt/h exceeds what a step count holds. */
+static int64_t interval_steps(double dt, double h)
+{
+    if (!(dt > 0)) return 1;
+    double k = dt / h;
+    if (!(k < 0x1p62)) return INT64_MAX;
+    int64_t n = (int64_t)llround(k);
+    return n < 1 ? 1 : n;
+}
+
+static void ctx_free(run_ctx *c)
+{
+    if (c->pf) fclose(c->pf);
+    free(c->pbuf);
+    free(c->outv);
+    free(c->orec);
 }
 
 int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
 {
     memset(res, 0, sizeof *res);
+    res->t_end = gms_sim_time(sim);
     run_ctx c;
     memset(&c, 0, sizeof c);
     c.sim = sim;
     c.o = o;
-    char path[4200];
-    if (mkdir_p(o->outdir)) {
-        snprintf(res->msg, sizeof res->msg, "%s: cannot create output directory: %s", o->outdir, strerror(errno));
-        return res->status = GMS_EIO;
+    /* the stop as a step count; a stop that cannot be one is refused
+     * before anything is created */
+    double kstop = (o->tstop - sim->t0) / sim->h;
+    if (!(kstop > -0.5)) {
+        snprintf(res->msg, sizeof res->msg, "stop time %.17g is before TimeIC %.17g", o->tstop, sim->t0);
+        return res->status = GMS_EINPUT;
     }
+    if (!(kstop < 0x1p62)) {
+        snprintf(res->msg, sizeof res->msg, "stop time %.17g is %g steps of %g s after TimeIC: too many to count",
+                 o->tstop, kstop, sim->h);
+        return res->status = GMS_EINPUT;
+    }
+    int64_t nstop = (int64_t)llround(kstop);
+    int64_t logk = interval_steps(o->log_dt, sim->h);
+    int64_t prtk = interval_steps(o->print_dt, sim->h);
+    if (mkdir_p(o->outdir, res->msg, sizeof res->msg)) return res->status = GMS_EIO;
+
+    /* every buffer is sized here, from the scenario: nothing in the loop
+     * allocates, and nothing the bounds allow is cut */
+    char *hdr = NULL;
+    size_t hdr_n = 0;
+    int fault0 = 0;
+    int st = outputs_setup(&c, &hdr, &hdr_n, res, &fault0);
+    if (st) {
+        ctx_free(&c);
+        return res->status = st;
+    }
+    size_t namemax = 0;
+    for (int b = 0; b < sim->nbody; b++) {
+        size_t l = strlen(gms_body_name(sim, b));
+        if (l > namemax) namemax = l;
+    }
+    size_t state_line = NUM_MAX + 2 * namemax + 3 + 13 * NUM_MAX + 2;
+    size_t out_line = (size_t)(c.nout + 1) * NUM_MAX + 2;
+    size_t out_ring = 8u << 20;
+    while (out_ring < 4 * (c.orec_n + 16)) out_ring *= 2;
+    size_t plen = strlen(o->outdir) + sizeof "/outputs.csv";
+    char *path = malloc(plen);
     c.io = gms_io_open(fmt_state, &c);
     c.pcap = 1 << 20;
     c.pbuf = malloc(c.pcap);
-    if (!c.io || !c.pbuf) {
-        free(c.pbuf);
+    c.pf = c.pbuf ? fmemopen(c.pbuf, c.pcap, "w") : NULL;
+    if (!c.io || !c.pf || !path) {
+        free(path);
+        free(hdr);
         gms_io_close(c.io, NULL, 0);
+        ctx_free(&c);
         snprintf(res->msg, sizeof res->msg, "out of memory");
         return res->status = GMS_ENOMEM;
     }
-    snprintf(path, sizeof path, "%s/states.csv", o->outdir);
+    snprintf(path, plen, "%s/states.csv", o->outdir);
     c.ch_states = gms_io_add_file(c.io, path, 8u << 20);
-    snprintf(path, sizeof path, "%s/print.txt", o->outdir);
+    if (c.ch_states >= 0 && gms_io_reserve(c.io, c.ch_states, sizeof(state_rec), state_line)) c.ch_states = -1;
+    snprintf(path, plen, "%s/print.txt", o->outdir);
     c.ch_print = c.ch_states < 0 ? -1 : gms_io_add_file(c.io, path, 4u << 20);
-    snprintf(path, sizeof path, "%s/events.log", o->outdir);
+    snprintf(path, plen, "%s/events.log", o->outdir);
     c.ch_events = c.ch_print < 0 ? -1 : gms_io_add_file(c.io, path, 1u << 20);
-    snprintf(path, sizeof path, "%s/outputs.csv", o->outdir);
-    c.ch_outputs = c.ch_events < 0 ? -1 : gms_io_add_file(c.io, path, 8u << 20);
+    snprintf(path, plen, "%s/outputs.csv", o->outdir);
+    c.ch_outputs = c.ch_events < 0 ? -1 : gms_io_add_file(c.io, path, out_ring);
+    if (c.ch_outputs >= 0 && gms_io_reserve(c.io, c.ch_outputs, c.orec_n, out_line)) c.ch_outputs = -1;
+    free(path);
     if (c.ch_outputs < 0 || gms_io_start(c.io)) {
         snprintf(res->msg, sizeof res->msg, "%s", gms_io_error(c.io));
         gms_io_close(c.io, NULL, 0);
-        free(c.pbuf);
+        free(hdr);
+        ctx_free(&c);
         return res->status = GMS_EIO;
     }
+    res->started = 1;
     gms_log_fn old_log = sim->log_fn;
     void *old_ctx = sim->log_ctx;
     gms_sim_set_log(sim, on_log, &c);
 
     static const char header[] = "time,body,x,y,z,vx,vy,vz,q0,q1,q2,q3,wx,wy,wz\n";
     int rc = gms_io_text(c.io, c.ch_states, header, sizeof header - 1);
-    char line[512];
-    int n = snprintf(line, sizeof line, "%s\n", o->title ? o->title : "gms run");
-    if (!rc) rc = gms_io_text(c.io, c.ch_print, line, (size_t)n);
-    int64_t nstop = (int64_t)llround((o->tstop - sim->t0) / sim->h);
-    int64_t logk = o->log_dt > 0 ? (int64_t)llround(o->log_dt / sim->h) : 1;
-    int64_t prtk = o->print_dt > 0 ? (int64_t)llround(o->print_dt / sim->h) : 1;
-    if (logk < 1) logk = 1;
-    if (prtk < 1) prtk = 1;
-    if (!rc) {
-        char *hb = malloc(1 << 16);
-        int hn = hb ? outputs_header(&c, hb, 1 << 16) : -1;
-        rc = hn < 0 ? -1 : gms_io_text(c.io, c.ch_outputs, hb, (size_t)hn);
-        free(hb);
+    if (!rc) rc = text_line(&c, c.ch_print, "", o->title ? o->title : "gms run", "\n");
+    if (!rc) rc = gms_io_text(c.io, c.ch_outputs, hdr, hdr_n);
+    free(hdr);
+    if (fault0) {
+        /* a non-finite output at TimeIC: no sample holds it */
+        if (!rc) res->status = GMS_ERUN;
+    } else {
+        if (!rc) rc = sample(&c);
+        if (!rc) rc = print_all(&c);
     }
-    if (!rc) rc = sample(&c);
-    if (!rc) rc = print_all(&c);
     if (rc) {
-        snprintf(res->msg, sizeof res->msg, "%s", gms_io_error(c.io));
+        snprintf(res->msg, sizeof res->msg, "%s", rc == -2 ? c.perr : gms_io_error(c.io));
         res->status = GMS_EIO;
     }
     double w0 = wall_now(), wlast = w0;
@@ -284,8 +518,8 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
             res->status = GMS_EIO;
             break;
         }
-        if ((sim->step % prtk == 0 || last) && print_all(&c)) {
-            snprintf(res->msg, sizeof res->msg, "%s", gms_io_error(c.io));
+        if ((sim->step % prtk == 0 || last) && (rc = print_all(&c))) {
+            snprintf(res->msg, sizeof res->msg, "%s", rc == -2 ? c.perr : gms_io_error(c.io));
             res->status = GMS_EIO;
             break;
         }
@@ -308,9 +542,9 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
     res->steps = sim->step - step0;
     res->t_end = gms_sim_time(sim);
     if (res->status == GMS_ERUN) {
-        char msg[1200];
-        int k = snprintf(msg, sizeof msg, "%.6f run-time fault: %s\n", res->t_end, res->msg);
-        gms_io_text(c.io, c.ch_events, msg, (size_t)k < sizeof msg ? (size_t)k : sizeof msg - 1);
+        char pre[400];
+        snprintf(pre, sizeof pre, "%.6f run-time fault: ", res->t_end);
+        text_line(&c, c.ch_events, pre, res->msg, "\n");
     }
     gms_sim_set_log(sim, old_log, old_ctx);
     char iomsg[512] = "";
@@ -318,6 +552,6 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
         res->status = GMS_EIO;
         snprintf(res->msg, sizeof res->msg, "output could not be written completely: %s", iomsg);
     }
-    free(c.pbuf);
+    ctx_free(&c);
     return res->status;
 }
