@@ -270,6 +270,9 @@ typedef struct gms_model_class {
     int (*command)(gms_model *m, const char *key, double value);
     /* free anything allocated in link */
     void (*destroy)(gms_model *m);
+    /* the keys command() accepts, NULL-terminated, so `Set` is checked at
+     * load; NULL = not declared (checked only when the event fires) */
+    const char *const *params;
 } gms_model_class;
 
 /* the built-in model table */
@@ -348,6 +351,9 @@ typedef struct gms_action {
     char key[64];
     double value;
     char text[256];
+    /* GMS_ACT_ATTACH: refuse when the CGs are farther apart than max_dist
+     * or their relative speed exceeds max_rate (each <= 0: no bound) */
+    double max_dist, max_rate;
 } gms_action;
 enum gms_event_kind { GMS_EVENT_AT = 1, GMS_EVENT_WHEN = 2 };
 typedef int (*gms_cond_fn)(void *ctx);   /* 1 true, 0 false, <0 error */

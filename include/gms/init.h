@@ -13,9 +13,19 @@ typedef struct gms_scenario gms_scenario;
  * overrides them. */
 typedef struct gms_params {
     double t0, h;
-    double tstop;          /* absolute */
-    double log_dt, print_dt;
+    double tstop;          /* absolute, on the step grid: t0 + nsteps*h */
+    double log_dt, print_dt;   /* as given; one that never comes again is
+                                  stored as (nsteps + 1)*h */
     char title[256];
+    /* The same on the step grid, range-checked at load (language.md §6), so
+     * the run needs no conversion of raw doubles: the run is nsteps steps
+     * (0 <= nsteps <= 2^53); states every log_every steps and print blocks
+     * every print_every steps (>= 1; INT64_MAX = never again after TimeIC,
+     * only the mandatory samples at the start and the end). */
+    int64_t nsteps, log_every, print_every;
+    /* Attach refuses bodies farther apart than this, or separating faster
+     * (scenario units; AttachMaxDistance, AttachMaxRate) */
+    double attach_max_dist, attach_max_rate;
 } gms_params;
 
 gms_scenario *gms_scenario_new(void);
@@ -29,9 +39,12 @@ int  gms_scenario_load_string(gms_scenario *sc, const char *name, const char *te
 gms_sim   *gms_scenario_sim(gms_scenario *sc);
 gms_diags *gms_scenario_diags(gms_scenario *sc);
 const gms_params *gms_scenario_params(const gms_scenario *sc);
-/* overrides from the command line (before or after load) */
-void gms_scenario_set_duration(gms_scenario *sc, double duration);
-void gms_scenario_set_log_dt(gms_scenario *sc, double dt);
+/* Overrides from the command line (--duration, --log-dt), before or after
+ * load.  0, or -1 when the value cannot be used (not finite, negative, or
+ * after load: more steps than can be represented); the error, naming the
+ * option, is then in the diagnostics, and a later load fails with it. */
+int  gms_scenario_set_duration(gms_scenario *sc, double duration);
+int  gms_scenario_set_log_dt(gms_scenario *sc, double dt);
 /* `gms check`: the configuration the file builds */
 void gms_scenario_describe(gms_scenario *sc, FILE *out);
 

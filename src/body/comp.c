@@ -58,7 +58,8 @@ int gms_comp_unlink(gms_sim *sim, int c)
     if (!valid_comp(sim, c)) return gms_err_(sim, GMS_EINPUT, "bad component id %d", c);
     gms_comp_rec *r = &sim->comp[c];
     if (r->is_root) return gms_err_(sim, GMS_EINPUT, "a summation element cannot be unlinked");
-    if (r->root < 0) return 0;
+    /* unlinking what is not linked is a caller's mistake: say so */
+    if (r->root < 0) return gms_err_(sim, GMS_EINPUT, "component \"%s\" is not linked", gms_comp_name(sim, c));
     for (int p = r->root; p >= 0; p = sim->comp[p].next) {
         if (sim->comp[p].next == c) {
             sim->comp[p].next = r->next;
@@ -75,7 +76,7 @@ int gms_comp_free(gms_sim *sim, int c)
 {
     if (!valid_comp(sim, c)) return gms_err_(sim, GMS_EINPUT, "bad component id %d", c);
     if (sim->comp[c].is_root) return gms_err_(sim, GMS_EINPUT, "a summation element cannot be freed");
-    gms_comp_unlink(sim, c);
+    if (sim->comp[c].root >= 0) gms_comp_unlink(sim, c);
     sim->comp[c].in_use = 0;
     sim->comp[c].next = sim->comp_free;
     sim->comp_free = c;

@@ -237,7 +237,13 @@ int gms_body_link_(gms_sim *sim)
     {
         double v;
         int n = sim->nbody < 16 ? sim->nbody : 16;
-        if (gms_sim_param(sim, "CompositeMax", &v) == 1 && v >= 0 && v < 1e6) n = (int)v;
+        if (gms_sim_param(sim, "CompositeMax", &v) == 1) {
+            if (!(v >= 0 && v <= 2147483647.0 && v == floor(v)))
+                return gms_err_(sim, GMS_EINPUT, "CompositeMax must be an integer 0..2147483647 (got %g)", v);
+            /* a stack holds at least two bodies, so more stacks than half
+             * the bodies can never exist: no need to allocate them */
+            n = v > sim->nbody / 2 ? sim->nbody / 2 : (int)v;
+        }
         sim->ncompo_cap = n;
         sim->comps = calloc((size_t)(n ? n : 1), sizeof *sim->comps);
         if (!sim->comps) return gms_err_(sim, GMS_ENOMEM, "out of memory");
@@ -270,9 +276,13 @@ int gms_body_link_(gms_sim *sim)
             }
             if (!progress) {
                 free(done);
+                /* the reason is in sim->err, which the message overwrites */
+                char why[sizeof sim->err];
+                snprintf(why, sizeof why, "%s", sim->err);
                 return gms_err_(sim, GMS_EINPUT,
                                 "body \"%s\": its initial state depends on transforms that can never have a "
-                                "value before it (%s)", gms_body_name(sim, stuck), sim->err);
+                                "value before it%s%s%s", gms_body_name(sim, stuck), why[0] ? " (" : "", why,
+                                why[0] ? ")" : "");
             }
         }
         free(done);

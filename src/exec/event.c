@@ -123,8 +123,13 @@ int gms_event_add(gms_sim *sim, const gms_event *ev)
     e[sim->nevent] = *ev;
     e[sim->nevent].fired = 0;
     e[sim->nevent].was_true = 0;
-    /* times off the step grid are rounded to the nearest step */
-    if (ev->kind == GMS_EVENT_AT) e[sim->nevent].step = (int64_t)llround((ev->time - sim->t0) / sim->h);
+    /* times off the step grid are rounded to the nearest step; a time
+     * beyond any step a run can count (2^53) or before TimeIC never fires,
+     * and is kept out of llround's range */
+    if (ev->kind == GMS_EVENT_AT) {
+        double n = (ev->time - sim->t0) / sim->h;
+        e[sim->nevent].step = !(n < 9007199254740992.0) ? INT64_MAX : n < -1 ? -1 : (int64_t)llround(n);
+    }
     return sim->nevent++;
 }
 
@@ -151,6 +156,29 @@ void gms_sim_log(gms_sim *sim, const char *fmt, ...)
     sim->log_fn(sim->log_ctx, gms_sim_time(sim), msg);
 }
 
+/* Docking captures only bodies that are close and nearly at rest relative
+ * to each other: beyond the scenario's bounds an attach is refused. */
+static int capture_check(gms_sim *sim, const gms_action *a)
+{
+    gms_state sa, sb;
+    if (!(gms_body_state(sim, a->body, &sa) & gms_body_state(sim, a->body2, &sb) & 1)) return 0;
+    if (gms_body_tframe(sim, a->body) != gms_body_tframe(sim, a->body2)) return 0;   /* attach says why */
+    double dr[3], dv[3];
+    gms_v3_sub(dr, sa.r, sb.r);
+    gms_v3_sub(dv, sa.v, sb.v);
+    double d = gms_v3_norm(dr), w = gms_v3_norm(dv);
+    const char *u = sim->units == GMS_UNITS_SI ? "m" : "ft";
+    if (a->max_dist > 0 && !(d <= a->max_dist))
+        return gms_err_(sim, GMS_ERUN, "attach \"%s\" to \"%s\" refused: their centres of mass are %.6g %s apart, "
+                        "more than the capture distance AttachMaxDistance = %.6g %s", gms_body_name(sim, a->body),
+                        gms_body_name(sim, a->body2), d, u, a->max_dist, u);
+    if (a->max_rate > 0 && !(w <= a->max_rate))
+        return gms_err_(sim, GMS_ERUN, "attach \"%s\" to \"%s\" refused: their relative speed is %.6g %s/s, more "
+                        "than the capture rate AttachMaxRate = %.6g %s/s", gms_body_name(sim, a->body),
+                        gms_body_name(sim, a->body2), w, u, a->max_rate, u);
+    return 0;
+}
+
 static int do_action(gms_sim *sim, const gms_action *a)
 {
     int rc = 0;
@@ -165,7 +193,8 @@ static int do_action(gms_sim *sim, const gms_action *a)
         }
         break;
     case GMS_ACT_ATTACH:
-        rc = gms_body_attach(sim, a->body, a->body2);
+        rc = capture_check(sim, a);
+        if (!rc) rc = gms_body_attach(sim, a->body, a->body2);
         if (!rc) gms_sim_log(sim, "attached \"%s\" to \"%s\"", gms_body_name(sim, a->body), gms_body_name(sim, a->body2));
         break;
     case GMS_ACT_DETACH:
@@ -195,6 +224,21 @@ static int do_action(gms_sim *sim, const gms_action *a)
     return rc;
 }
 
+/* A fault of an event: the time and where the event was written, then
+ * what went wrong (the message already recorded, if any) */
+static int event_fault(gms_sim *sim, const gms_event *e, int status, const char *what)
+{
+    char why[sizeof sim->err];
+    snprintf(why, sizeof why, "%s", sim->err);
+    const char *where = e->label[0] ? e->label : "(unlabelled)";
+    const char *w = why;
+    if (!strncmp(w, "t=", 2) && strstr(w, ": ")) w = strstr(w, ": ") + 2;   /* the time is said once */
+    if (what)
+        return gms_err_(sim, status, "t=%.17g: event at %s: %s%s%s", gms_sim_time(sim), where, what,
+                        w[0] ? ": " : "", w);
+    return gms_err_(sim, status, "t=%.17g: event at %s: %s", gms_sim_time(sim), where, w[0] ? w : "action failed");
+}
+
 /* At the start of a cycle: time events due now, and conditions that have
  * become true since the last cycle (edge-triggered). */
 int gms_event_run_(gms_sim *sim)
@@ -206,16 +250,17 @@ int gms_event_run_(gms_sim *sim)
         if (e->kind == GMS_EVENT_AT) {
             fire = e->step == sim->step;
         } else {
+            /* a condition may say why it failed through the error message */
+            sim->err[0] = 0;
             int v = e->cond(e->cond_ctx);
-            if (v < 0) return gms_err_(sim, GMS_ERUN, "t=%.17g: event condition could not be evaluated",
-                                       gms_sim_time(sim));
+            if (v < 0) return event_fault(sim, e, GMS_ERUN, "event condition could not be evaluated");
             fire = v && !e->was_true;
             e->was_true = v;
         }
         if (!fire) continue;
         e->fired = 1;
         int rc = do_action(sim, &e->action);
-        if (rc) return rc == GMS_EINPUT ? GMS_ERUN : rc;
+        if (rc) return event_fault(sim, e, rc == GMS_EINPUT ? GMS_ERUN : rc, NULL);
     }
     return 0;
 }

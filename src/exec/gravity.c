@@ -12,8 +12,10 @@ int gms_gravity_set(gms_sim *sim, int on, int degree, double mu, double radius)
 {
     if (degree < 0 || degree > GMS_ZONAL_MAX)
         return gms_err_(sim, GMS_EINPUT, "gravity degree must be 0..%d (got %d)", GMS_ZONAL_MAX, degree);
-    if (!(mu > 0) || !isfinite(mu) || !(radius > 0) || !isfinite(radius))
-        return gms_err_(sim, GMS_EINPUT, "gravity constant and radius must be positive");
+    if (!(mu > 0) || !isfinite(mu))
+        return gms_err_(sim, GMS_EINPUT, "the gravitational parameter must be positive and finite (got %g)", mu);
+    if (!(radius > 0) || !isfinite(radius))
+        return gms_err_(sim, GMS_EINPUT, "the gravity radius must be positive and finite (got %g)", radius);
     sim->grav_on = on ? 1 : 0;
     sim->grav_degree = degree;
     sim->grav_mu = mu;

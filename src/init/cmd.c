@@ -44,6 +44,7 @@ typedef struct bdecl {
     ref tframe, rframe, qframe;
     int tmethod, wmethod, qmethod;
     gms_loc tloc, rloc, qloc;
+    int tmethod_default;    /* Tstate without Integ: the paper's default */
     char *mprop;
     ref mframe;
     gms_loc mass_loc, inertia_loc;
@@ -69,6 +70,7 @@ typedef struct edecl {
     int cell0, ncell;
     gms_action act;
     ref body, body2, model;
+    gms_loc key_loc;        /* Set: the parameter name */
     gms_scenario *sc;
 } edecl;
 
@@ -102,8 +104,13 @@ struct gms_scenario {
     int grav_cmd, grav_on, grav_deg;
     double grav_gm, grav_re;
     int grav_has_gm, grav_has_re, grav_has_deg;
+    gms_loc grav_gm_loc, grav_re_loc;
     double duration_override, logdt_override;
     int has_duration_override, has_logdt_override;
+    /* where the stop time and the log interval came from, for messages */
+    const char *stop_name, *log_name;
+    gms_loc stop_loc, log_loc;
+    double stop_val;
     gms_params par;
     const char *path;
     int linked;
@@ -202,18 +209,37 @@ int gms_scenario_define(gms_scenario *sc, const char *arg)
     return 0;
 }
 
-void gms_scenario_set_duration(gms_scenario *sc, double duration)
+static int time_grid(gms_scenario *sc, int warn);
+
+/* A command-line time must be a finite number of seconds >= 0; whether it
+ * fits the step grid is known only with deltaT, so after load the grid is
+ * recomputed here, before load by the load itself. */
+static int cmdline_time(gms_scenario *sc, const char *opt, double v)
 {
-    sc->duration_override = duration;
-    sc->has_duration_override = 1;
-    sc->par.tstop = sc->par.t0 + duration;
+    if (isfinite(v) && v >= 0) return 0;
+    gms_loc none = {0, 0, 0, 0};
+    gms_diag_error_at(sc->d, none, "%s must be a finite number of seconds >= 0 (got %g)", opt, v);
+    return -1;
 }
 
-void gms_scenario_set_log_dt(gms_scenario *sc, double dt)
+int gms_scenario_set_duration(gms_scenario *sc, double duration)
 {
+    if (cmdline_time(sc, "--duration", duration)) return -1;
+    sc->duration_override = duration;
+    sc->has_duration_override = 1;
+    if (!sc->linked) return 0;
+    sc->par.tstop = sc->par.t0 + duration;
+    return time_grid(sc, 0);
+}
+
+int gms_scenario_set_log_dt(gms_scenario *sc, double dt)
+{
+    if (cmdline_time(sc, "--log-dt", dt)) return -1;
     sc->logdt_override = dt;
     sc->has_logdt_override = 1;
+    if (!sc->linked) return 0;
     sc->par.log_dt = dt;
+    return time_grid(sc, 0);
 }
 
 /* ------------------------------------------------------------ helpers */
@@ -463,7 +489,8 @@ static int cmd_vec3(gms_scenario *sc, gms_scan *s, const char *cmd, double *dst,
     return 0;
 }
 
-static int cmd_xstate(gms_scenario *sc, gms_scan *s, const char *cmd, ref *frame, int *method, gms_loc *loc)
+static int cmd_xstate(gms_scenario *sc, gms_scan *s, const char *cmd, ref *frame, int *method, gms_loc *loc,
+                      int *defaulted)
 {
     if (need_body(sc, s, cmd)) return -1;
     *loc = gms_scan_loc(s);
@@ -471,8 +498,10 @@ static int cmd_xstate(gms_scenario *sc, gms_scan *s, const char *cmd, ref *frame
     gms_scan_comma(s);
     if (gms_scan_keyword(s, "Integ")) {
         if (want_method(s, method) < 0) return -1;
+        if (defaulted) *defaulted = 0;
     } else {
         *method = GMS_INTEG_RECTANGULAR;
+        if (defaulted) *defaulted = 1;
     }
     return 0;
 }
@@ -586,11 +615,19 @@ static int cmd_gravity(gms_scenario *sc, gms_scan *s)
             sc->grav_deg = (int)d;
             sc->grav_has_deg = 1;
         } else if (gms_scan_keyword(s, "GM")) {
+            sc->grav_gm_loc = gms_scan_loc(s);
             if (want_numbers(s, &sc->grav_gm, 1, "GM") < 0) return -1;
+            if (!(sc->grav_gm > 0) || !isfinite(sc->grav_gm))
+                return gms_scan_error_at(s, sc->grav_gm_loc, "the gravitational parameter GM must be positive (got %g)",
+                                         sc->grav_gm);
             sc->grav_has_gm = 1;
             dimensioned(sc);
         } else if (gms_scan_keyword(s, "Radius")) {
+            sc->grav_re_loc = gms_scan_loc(s);
             if (want_numbers(s, &sc->grav_re, 1, "Radius") < 0) return -1;
+            if (!(sc->grav_re > 0) || !isfinite(sc->grav_re))
+                return gms_scan_error_at(s, sc->grav_re_loc, "the gravity Radius must be positive (got %g)",
+                                         sc->grav_re);
             sc->grav_has_re = 1;
             dimensioned(sc);
         } else {
@@ -632,6 +669,7 @@ static int parse_action(gms_scenario *sc, gms_scan *s, edecl *e)
     } else if (gms_scan_keyword(s, "Set")) {
         a->type = GMS_ACT_SET;
         if (want_name(s, &e->model, "model instance") < 0) return -1;
+        e->key_loc = gms_scan_loc(s);
         int rc = gms_scan_name_raw(s, a->key, sizeof a->key);
         if (rc < 0) return -1;
         if (rc == 0 && gms_scan_string(s, a->key, sizeof a->key) <= 0)
@@ -742,11 +780,14 @@ static int dispatch(gms_scenario *sc, gms_scan *s)
         dimensioned(sc);
         break;
     case 6: rc = cmd_vec3(sc, s, "Vel", b ? b->vel : NULL, b ? &b->has_vel : NULL); dimensioned(sc); break;
-    case 7: rc = b ? cmd_xstate(sc, s, "Tstate", &b->tframe, &b->tmethod, &b->tloc) : need_body(sc, s, "Tstate"); break;
-    case 8: rc = b ? cmd_xstate(sc, s, "Rstate", &b->rframe, &b->wmethod, &b->rloc) : need_body(sc, s, "Rstate"); break;
+    case 7:
+        rc = b ? cmd_xstate(sc, s, "Tstate", &b->tframe, &b->tmethod, &b->tloc, &b->tmethod_default)
+               : need_body(sc, s, "Tstate");
+        break;
+    case 8: rc = b ? cmd_xstate(sc, s, "Rstate", &b->rframe, &b->wmethod, &b->rloc, NULL) : need_body(sc, s, "Rstate"); break;
     case 9: rc = cmd_vec3(sc, s, "AngVel", b ? b->w : NULL, b ? &b->has_w : NULL); break;
     case 10: rc = cmd_euler(sc, s); break;
-    case 11: rc = b ? cmd_xstate(sc, s, "Quat", &b->qframe, &b->qmethod, &b->qloc) : need_body(sc, s, "Quat"); break;
+    case 11: rc = b ? cmd_xstate(sc, s, "Quat", &b->qframe, &b->qmethod, &b->qloc, NULL) : need_body(sc, s, "Quat"); break;
     case 12: rc = cmd_mprop(sc, s); break;
     case 13: rc = cmd_mass(sc, s); break;
     case 14: rc = cmd_inertia(sc, s); break;
@@ -851,7 +892,12 @@ static int cond_cb(void *ctx)
     double v;
     gms_loc loc;
     const char *msg;
-    if (gms_expr_eval_checked(e->cond, &v, &loc, &msg)) return -1;
+    if (gms_expr_eval_checked(e->cond, &v, &loc, &msg)) {
+        /* the executive reports the time and the event; say what and where */
+        gms_err_(sc->sim, GMS_ERUN, "%s (at %s:%d:%d)", msg && *msg ? msg : "invalid value",
+                 gms_diags_file_name(sc->d, loc.file), loc.line, loc.col);
+        return -1;
+    }
     return v != 0;
 }
 
@@ -865,47 +911,165 @@ static gms_loc sym_loc(gms_scenario *sc, const char *name)
     return loc;
 }
 
-/* run parameters from symbols; time values off the step grid are rounded
- * to the nearest step, and `check` says so */
+/* Simulated time is TimeIC + k*deltaT with the step count k converted to a
+ * double, which is exact up to 2^53: the largest run. */
+#define MAX_STEPS 9007199254740992.0
+/* Over the whole run, adjacent doubles near the times must be at most this
+ * fraction of a step apart, so that every step's time tag is resolved. */
+#define TIME_RESOLUTION 1e-3
+
+/* A numeric run parameter: 1 when defined and finite.  A non-finite value
+ * is an error at the definition. */
+static int num_param(gms_scenario *sc, const char *name, double *v)
+{
+    if (gms_pp_param(sc->pp, name, v) != 1) return 0;
+    if (isfinite(*v)) return 1;
+    gms_diag_error_at(sc->d, sym_loc(sc, name), "%s must be a finite number (got %g)", name, *v);
+    return 0;
+}
+
+/* An interval in steps: 0 s is every step; an interval longer than any run
+ * can count means "never again" (INT64_MAX), not every step. */
+static int64_t interval_steps(double dt, double h)
+{
+    if (!(dt > 0)) return 1;
+    double k = floor(dt / h + 0.5);
+    if (k < 1) return 1;
+    if (!(k <= MAX_STEPS)) return INT64_MAX;
+    return (int64_t)k;
+}
+
+/* The run on the step grid: its step count and sample intervals, with the
+ * errors for what cannot be represented and warnings for what is rounded.
+ * 0, or -1 with errors recorded. */
+static int time_grid(gms_scenario *sc, int warn)
+{
+    gms_params *p = &sc->par;
+    const double h = p->h;
+    double dur = p->tstop - p->t0, n = dur / h;
+    if (!(n <= MAX_STEPS)) {
+        /* at the stop time's definition, or deltaT's when the stop time is
+         * the default or an option */
+        gms_loc dl = sym_loc(sc, "deltaT");
+        gms_diag_error_at(sc->d, sc->stop_loc.line ? sc->stop_loc : dl,
+                          "%s = %.17g: the run would be %.3g steps of deltaT = %.17g s, more than the 2^53 that "
+                          "can be counted exactly", sc->stop_name, sc->stop_val, n, h);
+        if (dl.line && sc->stop_loc.line) gms_diag_note_at(sc->d, dl, "deltaT is defined here");
+        return -1;
+    }
+    /* t0 + k*h must advance evenly: near the largest time of the run the
+     * spacing of doubles must be well below a step */
+    double T = fmax(fabs(p->t0), fabs(p->tstop)), ulp = nextafter(T, INFINITY) - T;
+    if (ulp > h * TIME_RESOLUTION) {
+        int at_t0 = 2 * fabs(p->t0) >= T;   /* TimeIC makes most of it */
+        gms_diag_error_at(sc->d, at_t0 ? sym_loc(sc, "TimeIC") : sc->stop_loc,
+                          "%s = %.17g: times near %.3g s are resolved only to %.3g s, more than deltaT/%g = %.3g s; "
+                          "the step of deltaT = %.17g s cannot be represented there", at_t0 ? "TimeIC" : sc->stop_name,
+                          at_t0 ? p->t0 : sc->stop_val, T, ulp, 1 / TIME_RESOLUTION, h * TIME_RESOLUTION, h);
+        return -1;
+    }
+    /* a positive duration runs at least one step; the warning below says
+     * so and the run agrees (the stop time is put on the grid) */
+    double r = floor(n + 0.5);
+    if (dur > 0 && r < 1) r = 1;
+    p->nsteps = (int64_t)r;
+    p->log_every = interval_steps(p->log_dt, h);
+    p->print_every = interval_steps(p->print_dt, h);
+    if (warn) {
+        struct { const char *name; gms_loc loc; double v; } tv[3] = {
+            {sc->stop_name, sc->stop_loc, dur}, {sc->log_name, sc->log_loc, p->log_dt},
+            {"PrintDT", sym_loc(sc, "PrintDT"), p->print_dt}};
+        for (int i = 0; i < 3; i++) {
+            double k = tv[i].v / h, kr = floor(k + 0.5);
+            if (kr < 1) kr = 1;
+            if (tv[i].v > 0 && kr <= MAX_STEPS && fabs(k - kr) > 1e-9 * kr)
+                gms_diag_warn_at(sc->d, tv[i].loc,
+                                 "%s = %.17g is not a multiple of deltaT = %.17g: rounded to %.17g s (%.0f step%s)",
+                                 tv[i].name, tv[i].v, h, kr * h, kr, kr == 1 ? "" : "s");
+        }
+    }
+    p->tstop = p->t0 + (double)p->nsteps * h;
+    /* an interval that never comes again is stored as one step past the
+     * run, so a consumer of the seconds cannot overflow either */
+    if (p->log_every == INT64_MAX) p->log_dt = (double)(p->nsteps + 1) * h;
+    if (p->print_every == INT64_MAX) p->print_dt = (double)(p->nsteps + 1) * h;
+    return 0;
+}
+
+/* run parameters from symbols, range-checked where they are read (errors
+ * at the definitions); time values off the step grid are rounded to the
+ * nearest step, and `check` says so */
 static void read_params(gms_scenario *sc)
 {
     gms_params *p = &sc->par;
+    gms_loc none = {0, 0, 0, 0};
     double v;
     p->t0 = 0;
     p->h = 0.1;
-    if (gms_pp_param(sc->pp, "TimeIC", &v) == 1) p->t0 = v;
-    if (gms_pp_param(sc->pp, "deltaT", &v) == 1) {
-        if (!(v > 0) || !isfinite(v)) {
-            gms_loc loc = sym_loc(sc, "deltaT");
-            gms_diag_error_at(sc->d, loc, "deltaT must be a positive step (got %g)", v);
-        } else {
-            p->h = v;
-        }
+    if (num_param(sc, "TimeIC", &v)) p->t0 = v;
+    if (num_param(sc, "deltaT", &v)) {
+        if (!(v > 0)) gms_diag_error_at(sc->d, sym_loc(sc, "deltaT"), "deltaT must be a positive step (got %g)", v);
+        else p->h = v;
     }
-    double dur = 7200;
-    if (gms_pp_param(sc->pp, "Duration", &v) == 1) dur = v;
-    p->tstop = p->t0 + dur;
-    if (gms_pp_param(sc->pp, "TimeStop", &v) == 1) p->tstop = v;
-    if (sc->has_duration_override) p->tstop = p->t0 + sc->duration_override;
+    sc->stop_name = "Duration";
+    sc->stop_loc = none;
+    sc->stop_val = 7200;
+    if (num_param(sc, "Duration", &v)) {
+        sc->stop_loc = sym_loc(sc, "Duration");
+        sc->stop_val = v;
+        if (v < 0) gms_diag_error_at(sc->d, sc->stop_loc, "Duration must be >= 0 (got %g)", v);
+    }
+    p->tstop = p->t0 + (sc->stop_val >= 0 ? sc->stop_val : 0);
+    if (num_param(sc, "TimeStop", &v)) {
+        sc->stop_name = "TimeStop";
+        sc->stop_loc = sym_loc(sc, "TimeStop");
+        sc->stop_val = v;
+        if (v < p->t0)
+            gms_diag_error_at(sc->d, sc->stop_loc, "TimeStop = %.17g is before TimeIC = %.17g", v, p->t0);
+        else
+            p->tstop = v;
+    }
+    if (sc->has_duration_override) {
+        sc->stop_name = "--duration";
+        sc->stop_loc = none;
+        sc->stop_val = sc->duration_override;
+        p->tstop = p->t0 + sc->duration_override;
+    }
     p->log_dt = 1;
-    if (gms_pp_param(sc->pp, "LogDT", &v) == 1) p->log_dt = v;
-    if (sc->has_logdt_override) p->log_dt = sc->logdt_override;
-    p->print_dt = 10;
-    if (gms_pp_param(sc->pp, "PrintDT", &v) == 1) p->print_dt = v;
-    if (gms_pp_param(sc->pp, "PaperStart", &v) == 1) gms_sim_set_start(sc->sim, v != 0);
-    /* times off the step grid are rounded to the nearest step: say so */
-    {
-        struct { const char *name; double v; int rel; } tv[4] = {
-            {"Duration", p->tstop - p->t0, 0}, {"LogDT", p->log_dt, 0}, {"PrintDT", p->print_dt, 0}, {NULL, 0, 0}};
-        for (int i = 0; tv[i].name; i++) {
-            double n = tv[i].v / p->h, r = floor(n + 0.5);
-            if (tv[i].v > 0 && fabs(n - r) > 1e-9 * (r > 1 ? r : 1)) {
-                gms_loc loc = sym_loc(sc, tv[i].name);
-                gms_diag_warn_at(sc->d, loc, "%s = %.17g is not a multiple of deltaT = %.17g: rounded to %.17g s (%.0f steps)",
-                                 tv[i].name, tv[i].v, p->h, (r > 0 ? r : 1) * p->h, r > 0 ? r : 1);
-            }
-        }
+    sc->log_name = "LogDT";
+    sc->log_loc = sym_loc(sc, "LogDT");
+    if (num_param(sc, "LogDT", &v)) {
+        if (v < 0) gms_diag_error_at(sc->d, sc->log_loc, "LogDT must be >= 0 (0 = every step; got %g)", v);
+        else p->log_dt = v;
     }
+    if (sc->has_logdt_override) {
+        sc->log_name = "--log-dt";
+        sc->log_loc = none;
+        p->log_dt = sc->logdt_override;
+    }
+    p->print_dt = 10;
+    if (num_param(sc, "PrintDT", &v)) {
+        if (v < 0) gms_diag_error_at(sc->d, sym_loc(sc, "PrintDT"), "PrintDT must be >= 0 (0 = every step; got %g)", v);
+        else p->print_dt = v;
+    }
+    if (num_param(sc, "PaperStart", &v)) gms_sim_set_start(sc->sim, v != 0);
+    /* docking capture bounds: 1 km and 10 m/s, in the scenario's units */
+    double unit = gms_sim_units(sc->sim) == GMS_UNITS_SI ? 1.0 : 0.3048;
+    p->attach_max_dist = 1000 / unit;
+    p->attach_max_rate = 10 / unit;
+    if (num_param(sc, "AttachMaxDistance", &v)) {
+        if (!(v > 0)) gms_diag_error_at(sc->d, sym_loc(sc, "AttachMaxDistance"), "AttachMaxDistance must be > 0 (got %g)", v);
+        else p->attach_max_dist = v;
+    }
+    if (num_param(sc, "AttachMaxRate", &v)) {
+        if (!(v > 0)) gms_diag_error_at(sc->d, sym_loc(sc, "AttachMaxRate"), "AttachMaxRate must be > 0 (got %g)", v);
+        else p->attach_max_rate = v;
+    }
+    /* read by the link step; checked here, where its definition is known */
+    if (num_param(sc, "CompositeMax", &v) && !(v >= 0 && v <= 2147483647.0 && v == floor(v)))
+        gms_diag_error_at(sc->d, sym_loc(sc, "CompositeMax"), "CompositeMax must be an integer 0..2147483647 (got %g)",
+                          v);
+    if (!gms_diags_errors(sc->d)) time_grid(sc, 1);
     if (gms_pp_param_string(sc->pp, "Title", p->title, sizeof p->title) != 1) {
         const char *base = strrchr(sc->path, '/');
         snprintf(p->title, sizeof p->title, "%s", base ? base + 1 : sc->path);
@@ -916,6 +1080,145 @@ static int param_cb(void *ctx, const char *name, double *v)
 {
     gms_scenario *sc = ctx;
     return gms_pp_param(sc->pp, name, v);
+}
+
+/* `Set "model" key value`: the model must take run-time parameters, and
+ * when its class lists them, the key must be one (known at load, so not
+ * found only when the event fires) */
+static int check_set(gms_scenario *sc, const edecl *e, int model)
+{
+    gms_model *m = gms_model_get(sc->sim, model);
+    const gms_model_class *cls = gms_model_class_of(m);
+    const char *key = e->act.key;
+    if (!cls->command) {
+        gms_diag_error_at(sc->d, e->model.loc, "model \"%s\" (%s) takes no run-time parameters", gms_model_name(m),
+                          cls->keyword);
+        return -1;
+    }
+    if (!cls->params) return 0;
+    int n = 0;
+    while (cls->params[n] && strcmp(cls->params[n], key)) n++;
+    if (cls->params[n]) return 0;
+    char list[256] = "";
+    size_t k = 0;
+    for (int i = 0; cls->params[i] && k < sizeof list; i++)
+        k += (size_t)snprintf(list + k, sizeof list - k, "%s%s", i ? ", " : "", cls->params[i]);
+    const char *near = gms_diag_nearest(key, (const char **)cls->params, n);
+    gms_diag_error_at(sc->d, e->key_loc, "model \"%s\" (%s) has no run-time parameter \"%s\"%s%s%s (it has: %s)",
+                      gms_model_name(m), cls->keyword, key, near ? "; did you mean \"" : "", near ? near : "",
+                      near ? "\"?" : "", list);
+    return -1;
+}
+
+/* Attach events between bodies that can never dock: known after link,
+ * when every body's states and frames are. */
+static int check_attach(gms_scenario *sc)
+{
+    gms_sim *sim = sc->sim;
+    int bad = 0;
+    for (int i = 0; i < sc->ne; i++) {
+        const edecl *e = &sc->e[i];
+        if (e->act.type != GMS_ACT_ATTACH) continue;
+        int a = gms_body_find(sim, e->body.name), b = gms_body_find(sim, e->body2.name);
+        const char *na = e->body.name, *nb = e->body2.name;
+        int ta = gms_body_tframe(sim, a), tb = gms_body_tframe(sim, b);
+        if (a == b) {
+            gms_diag_error_at(sc->d, e->body2.loc, "Attach \"%s\" To itself: a body cannot be attached to itself", na);
+        } else if (ta < 0 || tb < 0) {
+            gms_diag_error_at(sc->d, ta < 0 ? e->body.loc : e->body2.loc,
+                              "Attach \"%s\" To \"%s\": body \"%s\" has no translational state (Tstate); both bodies "
+                              "need one, in the same frame", na, nb, ta < 0 ? na : nb);
+        } else if (ta != tb) {
+            gms_diag_error_at(sc->d, e->loc,
+                              "Attach \"%s\" To \"%s\": their translational states are in different frames (\"%s\" "
+                              "and \"%s\"); both need the same Tstate frame", na, nb, gms_frame_name(sim, ta),
+                              gms_frame_name(sim, tb));
+        } else if (gms_body_rframe(sim, a) >= 0 && gms_body_rframe(sim, b) >= 0 &&
+                   gms_body_qframe(sim, a) != gms_body_qframe(sim, b)) {
+            gms_diag_error_at(sc->d, e->loc,
+                              "Attach \"%s\" To \"%s\": their quaternion frames differ (\"%s\" and \"%s\"); both "
+                              "rotating bodies need the same Quat frame", na, nb,
+                              gms_frame_name(sim, gms_body_qframe(sim, a)), gms_frame_name(sim, gms_body_qframe(sim, b)));
+        } else {
+            continue;
+        }
+        bad = 1;
+    }
+    return bad ? -1 : 0;
+}
+
+/* Estimated position error of a translational method over the run, for a
+ * near-circular orbit of radius r and mean motion w, steps of h over a run
+ * of T: fitted to circular orbits (docs/language.md §6); 0 = negligible.
+ * rectangular's energy grows every step, so its along-track error grows
+ * with T^2; the others' phase error grows with T. */
+static double integ_error(int method, double r, double w, double h, double T)
+{
+    double wh = w * h, wT = w * T;
+    switch (method) {
+    case GMS_INTEG_RECTANGULAR: return 1.5 * r * wh * wT * wT;
+    case GMS_INTEG_TRAPEZOIDAL: return 1.5 * r * wh * wh * wT;
+    case GMS_INTEG_RK4: return 0.05 * r * wh * wh * wh * wh * wT;
+    default: return 0;
+    }
+}
+
+/* the largest step that brings a method's estimate down to `limit` */
+static double integ_step_for(int method, double err, double h, double limit)
+{
+    int p = method == GMS_INTEG_RECTANGULAR ? 1 : method == GMS_INTEG_TRAPEZOIDAL ? 2 : 4;
+    return h * pow(limit / err, 1.0 / p);
+}
+
+/* A body in orbit whose method and step give a large error over the run
+ * (above INTEG_WARN of the orbit radius): warn at its Tstate line, with the
+ * method that would do.  `check` and `run` both report it. */
+#define INTEG_WARN 1e-4
+static void integ_advice(gms_scenario *sc)
+{
+    gms_sim *sim = sc->sim;
+    int on, deg;
+    double mu, re;
+    gms_gravity_get(sim, &on, &deg, &mu, &re);
+    if (!on) return;
+    const double h = sc->par.h, T = (double)sc->par.nsteps * h;
+    const char *u = gms_sim_units(sim) == GMS_UNITS_SI ? "m" : "ft";
+    for (int i = 0; i < sc->nb; i++) {
+        const bdecl *b = &sc->b[i];
+        int tm, wm, qm;
+        gms_body_methods(sim, b->id, &tm, &wm, &qm);
+        gms_state st;
+        if (!b->tframe.name || !(gms_body_state(sim, b->id, &st) & 1)) continue;
+        /* the distance from the Earth's centre, the origin of geographic */
+        int x = gms_xform_lookup(sim, GMS_FRAME_GEOGRAPHIC, gms_body_tframe(sim, b->id));
+        const gms_xf *xv = x >= 0 ? gms_xform_eval(sim, x, sc->par.t0) : NULL;
+        if (!xv) continue;
+        double pg[3];
+        gms_xf_point(xv, st.r, pg);
+        double r = sqrt(pg[0] * pg[0] + pg[1] * pg[1] + pg[2] * pg[2]);
+        if (!(r >= re)) continue;   /* not an orbit: no estimate */
+        double w = sqrt(mu / (r * r * r)), limit = INTEG_WARN * r;
+        double err = integ_error(tm, r, w, h, T);
+        if (!(err > limit)) continue;
+        const char *better = NULL;
+        for (int m = tm + 1; m < GMS_INTEG_COUNT && !better; m++)
+            if (integ_error(m, r, w, h, T) <= limit) better = gms_integ_name(m);
+        char fix[160];
+        if (b->tmethod_default)
+            snprintf(fix, sizeof fix, "no Integ is given, so the paper's default \"rectangular\" is used; add Integ "
+                     "\"%s\" to this Tstate line", better ? better : "Cowell");
+        else
+            snprintf(fix, sizeof fix, "use Integ \"%s\" on this Tstate line, or deltaT <= %.2g s",
+                     better ? better : "Cowell", integ_step_for(tm, err, h, limit));
+        char size[96];
+        if (err > 2 * r) snprintf(size, sizeof size, "larger than the orbit");
+        else snprintf(size, sizeof size, "%.2g %s", err, u);
+        gms_diag_warn_at(sc->d, b->tloc,
+                         "body \"%s\": \"%s\" with deltaT = %g s over %g s gives an estimated position error %s%s "
+                         "on its orbit of radius %.4g %s (more than %g of it): %s",
+                         gms_body_name(sim, b->id), gms_integ_name(tm), h, T, err > 2 * r ? "" : "of ", size, r, u,
+                         INTEG_WARN, fix);
+    }
 }
 
 static int link_all(gms_scenario *sc)
@@ -931,9 +1234,21 @@ static int link_all(gms_scenario *sc)
         int on, deg;
         double mu, re, v;
         gms_gravity_get(sim, &on, &deg, &mu, &re);
-        if (gms_pp_param(sc->pp, "GravityDegree", &v) == 1) deg = (int)v;
-        if (gms_pp_param(sc->pp, "GravityGM", &v) == 1) mu = v;
-        if (gms_pp_param(sc->pp, "GravityRadius", &v) == 1) re = v;
+        /* range-checked before any conversion, errors at the definitions */
+        if (num_param(sc, "GravityDegree", &v)) {
+            if (v >= 0 && v < GMS_ZONAL_MAX + 1) deg = (int)v;
+            else gms_diag_error_at(sc->d, sym_loc(sc, "GravityDegree"), "GravityDegree must be 0..%d (got %g)",
+                                   GMS_ZONAL_MAX, v);
+        }
+        if (num_param(sc, "GravityGM", &v)) {
+            if (v > 0) mu = v;
+            else gms_diag_error_at(sc->d, sym_loc(sc, "GravityGM"), "GravityGM must be positive (got %g)", v);
+        }
+        if (num_param(sc, "GravityRadius", &v)) {
+            if (v > 0) re = v;
+            else gms_diag_error_at(sc->d, sym_loc(sc, "GravityRadius"), "GravityRadius must be positive (got %g)", v);
+        }
+        if (gms_diags_errors(sc->d)) return -1;
         if (sc->grav_has_deg) deg = sc->grav_deg;
         if (sc->grav_has_gm) mu = sc->grav_gm;
         if (sc->grav_has_re) re = sc->grav_re;
@@ -1042,6 +1357,13 @@ static int link_all(gms_scenario *sc)
                                       gms_body_name(sim, id));
                     bad = 1;
                 }
+                int zero = 1;
+                for (int k = 0; k < 6; k++) zero &= b->J[k] == 0;
+                if (b->mass > 0 && b->has_J && zero && b->rframe.name) {
+                    gms_diag_error_at(sc->d, b->inertia_loc, "body \"%s\" has mass and a rotational state, and its "
+                                      "Inertia is zero (it must be positive definite)", gms_body_name(sim, id));
+                    bad = 1;
+                }
             }
         }
         if (b->fname) {
@@ -1069,15 +1391,28 @@ static int link_all(gms_scenario *sc)
         ev.time = e->after ? sc->par.t0 + e->time : e->time;
         if (e->kind == GMS_EVENT_AT) {
             double n = (ev.time - sc->par.t0) / sc->par.h, r = floor(n + 0.5);
-            if (fabs(n - r) > 1e-9 * (fabs(r) > 1 ? fabs(r) : 1))
+            if (!isfinite(ev.time)) {
+                gms_diag_error_at(sc->d, e->loc, "event time is not finite (got %g)", ev.time);
+                bad = 1;
+            } else if (n > MAX_STEPS) {
+                /* the run's step count can never reach it (and it has no
+                 * step number to round to) */
+                gms_diag_warn_at(sc->d, e->loc, "event time t = %.17g is %.3g steps after TimeIC, beyond any step a run "
+                                 "can count (2^53): it never fires", ev.time, n);
+            } else if (r < 0) {
+                gms_diag_warn_at(sc->d, e->loc, "event time is before TimeIC: it never fires");
+            } else if (fabs(n - r) > 1e-9 * (fabs(r) > 1 ? fabs(r) : 1)) {
                 gms_diag_warn_at(sc->d, e->loc, "event time is not on the step grid: it fires at the nearest step, "
                                  "t = %.17g", sc->par.t0 + r * sc->par.h);
-            if (r < 0) gms_diag_warn_at(sc->d, e->loc, "event time is before TimeIC: it never fires");
+            }
         }
         ev.action = e->act;
+        ev.action.max_dist = sc->par.attach_max_dist;
+        ev.action.max_rate = sc->par.attach_max_rate;
         if (e->body.name && (ev.action.body = body_of(sc, &e->body)) < 0) bad = 1;
         if (e->body2.name && (ev.action.body2 = body_of(sc, &e->body2)) < 0) bad = 1;
         if (e->model.name && (ev.action.model = model_of(sc, &e->model)) < 0) bad = 1;
+        if (ev.action.type == GMS_ACT_SET && ev.action.model >= 0 && check_set(sc, e, ev.action.model)) bad = 1;
         if (e->kind == GMS_EVENT_WHEN) {
             ev.cond = cond_cb;
             ev.cond_ctx = e;
@@ -1101,7 +1436,8 @@ static int link_all(gms_scenario *sc)
                 for (int i = 0; i < sc->nx && !loc.file; i++)
                     if (!strcmp(sc->x[i].name, name)) loc = sc->x[i].kind ? sc->x[i].cloc : sc->x[i].loc;
                 int b = gms_body_find(sim, name);
-                if (!loc.file && b >= 0 && b < sc->nb) loc = sc->b[b].loc;
+                if (!loc.file && b >= 0 && b < sc->nb)
+                    loc = strstr(msg, "inertia") && sc->b[b].has_J ? sc->b[b].inertia_loc : sc->b[b].loc;
                 int m = gms_model_find(sim, name);
                 for (int i = 0; i < sc->nm && !loc.file; i++)
                     if (sc->m[i].id == m) loc = sc->m[i].loc;
@@ -1112,6 +1448,8 @@ static int link_all(gms_scenario *sc)
         }
         return sim_err(sc, loc);
     }
+    if (check_attach(sc)) return -1;
+    integ_advice(sc);
     return 0;
 }
 

@@ -44,8 +44,13 @@ void gms_scenario_describe(gms_scenario *sc, FILE *o)
     const gms_params *p = gms_scenario_params(sc);
     fprintf(o, "scenario \"%s\"\n", p->title);
     fprintf(o, "units: %s\n", sim->units == GMS_UNITS_SI ? "SI (m, kg, s, N, rad)" : "English (ft, slug, s, lbf, rad)");
-    fprintf(o, "time: TimeIC %.15g s, step %.15g s, stop %.15g s (duration %.15g s), states every %g s, print every %g s\n",
-            p->t0, p->h, p->tstop, p->tstop - p->t0, p->log_dt, p->print_dt);
+    fprintf(o, "time: TimeIC %.15g s, step %.15g s, stop %.15g s (duration %.15g s, %lld steps), ", p->t0, p->h,
+            p->tstop, p->tstop - p->t0, (long long)p->nsteps);
+    /* an interval longer than the run: only the samples at the start and the end */
+    if (p->log_every == INT64_MAX) fprintf(o, "states at the start and the end only, ");
+    else fprintf(o, "states every %g s, ", p->log_dt);
+    if (p->print_every == INT64_MAX) fprintf(o, "print at the start and the end only\n");
+    else fprintf(o, "print every %g s\n", p->print_dt);
     if (sim->grav_on)
         fprintf(o, "gravity: Earth, point mass%s (degree %d), mu = %.11g, radius = %.12g\n",
                 sim->grav_degree >= 2 ? " + zonal terms" : "", sim->grav_degree, sim->grav_mu, sim->grav_re);

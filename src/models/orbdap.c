@@ -804,6 +804,9 @@ static int dap_command(gms_model *m, const char *key, double value)
     return gms_model_error(m, GMS_ERUN, "unknown parameter \"%s\" (mode, DAP_dband, DAP_limit, DAP_gain)", key);
 }
 
+/* the keys dap_command accepts (checked at load) */
+static const char *const orbdap_params[] = {"mode", "DAP_dband", "DAP_limit", "DAP_gain", NULL};
+
 const gms_model_class gms_model_orbdap = {
     .keyword = "OrbDAP",
     .kind = GMS_MODEL_CTRL,
@@ -817,4 +820,5 @@ const gms_model_class gms_model_orbdap = {
     .print = dap_print,
     .outputs = dap_outputs,
     .command = dap_command,
+    .params = orbdap_params,
 };

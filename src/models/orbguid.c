@@ -1042,6 +1042,9 @@ static int guid_command(gms_model *m, const char *key, double value)
     return gms_model_error(m, GMS_ERUN, "unknown guidance parameter \"%s\" (mode, hold_range, depart_range)", key);
 }
 
+/* the keys guid_command accepts (checked at load) */
+static const char *const orbguid_params[] = {"mode", "hold_range", "depart_range", NULL};
+
 const gms_model_class gms_model_orbguid = {
     .keyword = "OrbGuid",
     .kind = GMS_MODEL_CTRL,
@@ -1055,4 +1058,5 @@ const gms_model_class gms_model_orbguid = {
     .print = guid_print,
     .outputs = guid_outputs,
     .command = guid_command,
+    .params = orbguid_params,
 };

@@ -342,6 +342,9 @@ int gms_radar_frame(gms_model *m)
     return r->frame;
 }
 
+/* the keys radar_command accepts (checked at load) */
+static const char *const radar_params[] = {"noise", NULL};
+
 const gms_model_class gms_model_radar = {
     .keyword = "Radar",
     .kind = GMS_MODEL_SENSOR,
@@ -355,4 +358,5 @@ const gms_model_class gms_model_radar = {
     .print = radar_print,
     .outputs = radar_outputs,
     .command = radar_command,
+    .params = radar_params,
 };

@@ -141,6 +141,9 @@ static int th_command(gms_model *m, const char *key, double value)
     return gms_model_error(m, GMS_ERUN, "unknown parameter \"%s\" (Thruster has: on)", key);
 }
 
+/* the keys th_command accepts (checked at load) */
+static const char *const thruster_params[] = {"on", NULL};
+
 const gms_model_class gms_model_thruster = {
     .keyword = "Thruster",
     .kind = GMS_MODEL_ENV,
@@ -153,4 +156,5 @@ const gms_model_class gms_model_thruster = {
     .print = th_print,
     .outputs = th_outputs,
     .command = th_command,
+    .params = thruster_params,
 };
