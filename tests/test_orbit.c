@@ -314,8 +314,9 @@ static void test_gravity_tilted_earth(void)
     gms_sim_destroy(sim);
 }
 
-/* Switching methods between steps: no restart, no jump.  RK4 for 100 steps,
- * Cowell for 100, trapezoidal for 200, on the e = 0.5 orbit at N = 400;
+/* Switching methods between steps: no jump.  RK4 for 100 steps, Cowell for
+ * 100 (its history rebuilt from the state at the switch: RK4's order is
+ * below Cowell's), trapezoidal for 200, on the e = 0.5 orbit at N = 400;
  * compared with a run that keeps RK4 and with the new methods' own error
  * from the switch point on. */
 static void test_method_switch(void)
@@ -381,7 +382,7 @@ static void test_method_switch(void)
         /* no jump: the increments differ by local errors (~1e-10 here) */
         T_CHECK(max_jump < 1e-8, "jump at a method switch: %.3g", max_jump);
         /* in the Cowell phase the error stays at the RK4 level (Cowell's own
-         * truncation is smaller; a restart or a bad history would not be) */
+         * truncation is smaller; a bad history would not be) */
         T_CHECK(err_cowell < 2 * err_rk4 + 1e-12, "Cowell phase error %.3g vs RK4 %.3g", err_cowell, err_rk4);
         /* after switching to trapezoidal, the error is that method's */
         T_CHECK(err_end < 1.5 * err_trap && err_end > 0.5 * err_trap, "final error %.3g vs trapezoidal bound %.3g",

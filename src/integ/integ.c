@@ -9,10 +9,14 @@
  * no such stage supplies its Euler prediction there.
  *
  * All methods keep the same ring of previous states (GMS_RING entries of
- * state and derivative), so switching between steps needs no restart.
- * Multistep histories are started by integrating backwards from the current
- * state: RK4 with substeps by default, or the paper's single first-order
- * step with -h. */
+ * state and derivative).  Each entry also records, per group, the order of
+ * the method whose step made it (a tag after the slots of each ring array,
+ * so it rotates with the entry): the states of a low-order method are no
+ * valid history for a high-order one, so a switch into a multistep method
+ * rebuilds the history of each group whose newest entries were made by a
+ * lower-order method (or are too few).  Multistep histories are started by
+ * integrating backwards from the current state: RK4 with substeps by
+ * default, or the paper's single first-order step with -h. */
 #include "internal.h"
 #include <math.h>
 #include <stdlib.h>
@@ -55,6 +59,18 @@ int gms_integ_order(int m) { return (m >= 0 && m < GMS_INTEG_COUNT) ? gms_method
 
 #define TR(sim, k, s) ((sim)->tring[k] + (size_t)(s) * GMS_TS)
 #define RR(sim, k, s) ((sim)->rring[k] + (size_t)(s) * GMS_RS)
+
+/* Producer tags of ring entry k: after the tslot_cap translational slots
+ * of each ring array one tag per slot, after the rotational slots two (rate,
+ * quaternion).  A tag is the order of the method whose step made the entry,
+ * TAG_START for an entry of the backward start, 0 for none (calloc). */
+#define TAG_START 100.0
+#define TTAG_AT(sim, s) ((size_t)(sim)->tslot_cap * GMS_TS + (size_t)(s))
+#define WTAG_AT(sim, s) ((size_t)(sim)->rslot_cap * GMS_RS + 2 * (size_t)(s))
+#define TTAG(sim, k, s) ((sim)->tring[k][TTAG_AT(sim, s)])
+#define WTAG(sim, k, s) ((sim)->rring[k][WTAG_AT(sim, s)])
+#define QTAG(sim, k, s) ((sim)->rring[k][WTAG_AT(sim, s) + 1])
+enum { G_T = 1, G_W = 2, G_Q = 4 };   /* state groups */
 
 static const double C_STAGE[4] = {0.0, 0.5, 0.5, 1.0};
 
@@ -201,6 +217,85 @@ static int needs_history(const gms_body_rec *br)
            (br->rslot >= 0 && (gms_methods_[br->wmethod].multistep || gms_methods_[br->qmethod].multistep));
 }
 
+/* ---------------------------------------------------- history validity */
+/* The K - 1 steps between a group's K newest entries were all taken by a
+ * method of at least the given order, or made by the backward start. */
+static int hist_at_least(double *const *ring, size_t tag, int K, int order)
+{
+    for (int j = 0; j + 1 < K; j++)
+        if (ring[j][tag] < order) return 0;
+    return 1;
+}
+
+static int hist_valid(double *const *ring, size_t tag, int m)
+{
+    return hist_at_least(ring, tag, gms_methods_[m].multistep, gms_methods_[m].order);
+}
+
+/* The groups whose method needs a history they lack.  The smooth
+ * derivatives of translation and rate depend on their own group only; the
+ * quaternion's on the rate as well, so its history also needs rate entries
+ * as good as the rate's method now is (up to the quaternion's order): after
+ * the rate leaves rectangular, quaternion derivatives computed from the
+ * rectangular rates are no history either. */
+static int stale_groups(const gms_sim *sim, const gms_prop *p)
+{
+    int g = 0;
+    if (p->tslot >= 0 && !hist_valid(sim->tring, TTAG_AT(sim, p->tslot), p->tmethod)) g |= G_T;
+    if (p->rslot >= 0) {
+        size_t w = WTAG_AT(sim, p->rslot);
+        const gms_method_desc *wm = &gms_methods_[p->wmethod], *qm = &gms_methods_[p->qmethod];
+        if (!hist_valid(sim->rring, w, p->wmethod)) g |= G_W;
+        if (!hist_valid(sim->rring, w + 1, p->qmethod) ||
+            !hist_at_least(sim->rring, w, qm->multistep, wm->order < qm->order ? wm->order : qm->order))
+            g |= G_Q;
+    }
+    return g;
+}
+
+/* Rebuild the stale groups' histories by the backward start from the
+ * current state.  The start integrates the whole state, so the groups whose
+ * history is valid get theirs back: a switch of one group leaves the
+ * others alone. */
+static int rebuild_history(gms_sim *sim, const gms_prop *p, int stale)
+{
+    enum { K = GMS_COWELL_K };
+    double keepT[K][GMS_TS], keepR[K][GMS_RS], tagT[K], tagW[K], tagQ[K];
+    const int kt = p->tslot >= 0 && !(stale & G_T);
+    const int kw = p->rslot >= 0 && !(stale & G_W), kq = p->rslot >= 0 && !(stale & G_Q);
+    for (int j = 0; j < K; j++) {
+        if (kt) {
+            memcpy(keepT[j], TR(sim, j, p->tslot), sizeof keepT[j]);
+            tagT[j] = TTAG(sim, j, p->tslot);
+        }
+        if (kw || kq) {
+            memcpy(keepR[j], RR(sim, j, p->rslot), sizeof keepR[j]);
+            tagW[j] = WTAG(sim, j, p->rslot);
+            tagQ[j] = QTAG(sim, j, p->rslot);
+        }
+    }
+    int rc = gms_integ_start_prop_(sim, p);
+    if (rc) return rc;
+    for (int j = 0; j < K; j++) {
+        if (kt) {
+            memcpy(TR(sim, j, p->tslot), keepT[j], sizeof keepT[j]);
+            TTAG(sim, j, p->tslot) = tagT[j];
+        }
+        double *R = p->rslot >= 0 ? RR(sim, j, p->rslot) : NULL;
+        if (kw) {   /* w[3] at 4, its derivative at 11 */
+            memcpy(R + 4, keepR[j] + 4, 3 * sizeof(double));
+            memcpy(R + 11, keepR[j] + 11, 3 * sizeof(double));
+            WTAG(sim, j, p->rslot) = tagW[j];
+        }
+        if (kq) {   /* q[4] at 0, its derivative at 7 */
+            memcpy(R, keepR[j], 4 * sizeof(double));
+            memcpy(R + 7, keepR[j] + 7, 4 * sizeof(double));
+            QTAG(sim, j, p->rslot) = tagQ[j];
+        }
+    }
+    return 0;
+}
+
 /* One step of a propagated state from t to t+h (h may be negative: the
  * backward start).  Reads ring[0], writes the new state to outT/outR and
  * the S0 derivative into ring[0]. */
@@ -222,7 +317,12 @@ int gms_integ_advance_(gms_sim *sim, const gms_prop *p, double t, double h, doub
     double yT[6], yR[7];
     const double *hT[GMS_COWELL_K] = {0}, *hq[GMS_COWELL_K] = {0}, *hw[GMS_COWELL_K] = {0};
     int tm = p->tmethod, wm = p->wmethod, qm = p->qmethod;
-    if (!use_hist) {
+    int rc;
+    if (use_hist) {
+        /* after a switch into a multistep method, a history it can use */
+        int stale = stale_groups(sim, p);
+        if (stale && (rc = rebuild_history(sim, p, stale))) return rc;
+    } else {
         /* backward start and explicit sub-stepping use RK4 or Euler */
         tm = wm = qm = (sim->paper_start ? GMS_INTEG_RECTANGULAR : GMS_INTEG_RK4);
     }
@@ -238,7 +338,6 @@ int gms_integ_advance_(gms_sim *sim, const gms_prop *p, double t, double h, doub
     int mask = S0;
     if (T0) mask |= gms_methods_[tm].stages;
     if (R0) mask |= gms_methods_[wm].stages | gms_methods_[qm].stages;
-    int rc;
     double vk[4][10];   /* velocity-group derivatives: a (smooth part for Cowell) */
     for (int s = 0; s <= 3; s++) {
         if (!(mask & (1 << s))) continue;
@@ -336,6 +435,14 @@ int gms_integ_advance_(gms_sim *sim, const gms_prop *p, double t, double h, doub
         if (!(n > 1e-3)) return prop_fault(sim, p, t + h, "attitude quaternion (degenerate)");
         gms_q_normalize(outR, outR);
     }
+    if (use_hist) {
+        /* the entry made, tagged with the order of each group's method */
+        if (T0 && outT == TR(sim, GMS_RING - 1, p->tslot)) TTAG(sim, GMS_RING - 1, p->tslot) = gms_methods_[tm].order;
+        if (R0 && outR == RR(sim, GMS_RING - 1, p->rslot)) {
+            WTAG(sim, GMS_RING - 1, p->rslot) = gms_methods_[wm].order;
+            QTAG(sim, GMS_RING - 1, p->rslot) = gms_methods_[qm].order;
+        }
+    }
     return 0;
 }
 
@@ -397,6 +504,10 @@ done:
         /* the external acceleration over the step into the current state,
          * as the backward start integrated it (see gms_integ_advance_) */
         if (!rc && T0) gms_v3_copy(T0 + 6, kT + 6);
+    }
+    for (int j = 0; !rc && j < GMS_COWELL_K; j++) {
+        if (p->tslot >= 0) TTAG(sim, j, p->tslot) = TAG_START;
+        if (p->rslot >= 0) WTAG(sim, j, p->rslot) = QTAG(sim, j, p->rslot) = TAG_START;
     }
     return rc;
 }
@@ -772,6 +883,7 @@ static int fast_start_body(gms_sim *sim, const fast_field *f, const fast_start *
     memcpy(y, TR(sim, 0, s), sizeof y);
     if ((rc = fast_start_deriv(sim, f, &S->Gh[0], b, t, y, k[0]))) return rc;
     sim->body[b].hist_base = sim->step - (GMS_COWELL_K - 1);
+    for (int j = 0; j < GMS_COWELL_K; j++) TTAG(sim, j, s) = TAG_START;
     return 0;
 }
 
@@ -784,7 +896,8 @@ static int fast_start_run(gms_sim *sim, const fast_field *f, const gms_prun *run
     for (int i = 0; i < run->n && !rc; i++) {
         int s = run->slot0 + i, b = sim->tslot_owner[s];
         const gms_body_rec *br = &sim->body[b];
-        if (gms_body_hist_(sim, b) >= GMS_COWELL_K) continue;
+        if (gms_body_hist_(sim, b) >= GMS_COWELL_K && hist_valid(sim->tring, TTAG_AT(sim, s), run->tmethod))
+            continue;
         if (br->mass > 0 && br->mvect >= 0) {
             rc = gms_integ_start_(sim, b);
             continue;
@@ -820,7 +933,10 @@ static int advance_fast_run(gms_sim *sim, gms_prun *run, double t, double h)
         if (rc) return rc;
         run->hist_ready = 1;
     }
-    return fast_loop[m](sim, &f, G, run, t, h);
+    int rc = fast_loop[m](sim, &f, G, run, t, h);
+    const double order = gms_methods_[m].order;
+    for (int i = 0; i < run->n; i++) TTAG(sim, GMS_RING - 1, run->slot0 + i) = order;
+    return rc;
 }
 
 /* ---------------------------------------------------- runs and slots */
@@ -875,9 +991,10 @@ int gms_integ_alloc_(gms_sim *sim)
     int nc = sim->ncompo_cap;
     sim->tslot_cap = nt + nc;
     sim->rslot_cap = nr + nc;
+    /* each array: the slots, then their producer tags (TTAG, WTAG) */
     for (int k = 0; k < GMS_RING; k++) {
-        sim->tring[k] = calloc((size_t)(sim->tslot_cap ? sim->tslot_cap : 1) * GMS_TS, sizeof(double));
-        sim->rring[k] = calloc((size_t)(sim->rslot_cap ? sim->rslot_cap : 1) * GMS_RS, sizeof(double));
+        sim->tring[k] = calloc((size_t)(sim->tslot_cap ? sim->tslot_cap : 1) * (GMS_TS + 1), sizeof(double));
+        sim->rring[k] = calloc((size_t)(sim->rslot_cap ? sim->rslot_cap : 1) * (GMS_RS + 2), sizeof(double));
         if (!sim->tring[k] || !sim->rring[k]) return gms_err_(sim, GMS_ENOMEM, "out of memory for states");
     }
     sim->tslot_owner = calloc((size_t)sim->tslot_cap + 1, sizeof(int));
