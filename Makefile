@@ -36,7 +36,26 @@ $(BUILD)/%.o: %.c $(FLAGS_FILE)
 	@echo "  CC  $<"
 	@$(CC) $(ALLCFLAGS) -MMD -MP -c $< -o $@
 
-$(LIB): $(OBJ)
+# libgms.a exports exactly the public API (the functions and objects the
+# public headers declare): its objects are linked into one relocatable
+# object whose other global symbols are made local.  Unit tests of internals
+# link the unhidden archive instead.
+PUBHDR := $(sort $(wildcard include/gms/*.h)) src/models/orbiter.h
+ILIB   := $(BUILD)/libgms-internal.a
+$(BUILD)/public.syms: $(PUBHDR) tools/public-symbols.sh
+	@mkdir -p $(dir $@)
+	@sh tools/public-symbols.sh $(PUBHDR) > $@.tmp && mv $@.tmp $@
+
+$(BUILD)/libgms.o: $(OBJ) $(BUILD)/public.syms
+	@$(CC) -nostdlib -r -o $@.r $(OBJ)
+	@objcopy --keep-global-symbols=$(BUILD)/public.syms $@.r $@
+	@rm -f $@.r
+
+$(LIB): $(BUILD)/libgms.o
+	@rm -f $@
+	@ar rcs $@ $^
+
+$(ILIB): $(OBJ)
 	@rm -f $@
 	@ar rcs $@ $^
 
@@ -59,7 +78,7 @@ $(BUILD)/gen/builtin.c: examples/rendezvous.sim
 $(BUILD)/gen/builtin.o: $(BUILD)/gen/builtin.c $(FLAGS_FILE)
 	@$(CC) $(ALLCFLAGS) -c $< -o $@
 
-$(BUILD)/tests/%: $(BUILD)/tests/%.o $(TSOBJ) $(LIB)
+$(BUILD)/tests/%: $(BUILD)/tests/%.o $(TSOBJ) $(ILIB)
 	@echo "  LD  $@"
 	@$(CC) $(ALLCFLAGS) -o $@ $^ $(LDLIBS)
 
@@ -96,8 +115,8 @@ SANITIZE = -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recove
 asan:
 	$(MAKE) BUILD=$(ASAN_BUILD) CC=$(CLANG) OPT="-O1 -g $(SANITIZE)" check-test
 
-symbols: $(LIB)
-	sh tests/check_symbols.sh $(LIB)
+symbols: $(LIB) $(BUILD)/public.syms
+	sh tests/check_symbols.sh $(LIB) $(BUILD)/public.syms
 
 bench: $(LIB)
 	$(MAKE) BUILD=build-bench OPT="-O3 -g" build-bench/bench/bench
@@ -121,7 +140,7 @@ fuzz-ci: fuzz
 	  >build-fuzz/fuzz.log 2>&1; rc=$$?; grep -E '^(Done|stat::)|ERROR|SUMMARY' build-fuzz/fuzz.log; \
 	  if [ $$rc -ne 0 ]; then tail -n 60 build-fuzz/fuzz.log; fi; exit $$rc
 
-$(BUILD)/fuzz/fuzz_init: $(BUILD)/fuzz/fuzz_init.o $(LIB)
+$(BUILD)/fuzz/fuzz_init: $(BUILD)/fuzz/fuzz_init.o $(ILIB)
 	@echo "  LD  $@"
 	@$(CC) $(ALLCFLAGS) -fsanitize=fuzzer,address,undefined -o $@ $^ $(LDLIBS)
 

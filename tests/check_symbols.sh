@@ -1,5 +1,18 @@
 #!/bin/sh
-# Every symbol the library exports must carry the gms_ prefix.
-bad=$(nm -g --defined-only "$1" | awk 'NF==3 && $2 ~ /[TDBRC]/ {print $3}' | grep -v '^gms_' || true)
-if [ -n "$bad" ]; then echo "exported symbols without the gms_ prefix:"; echo "$bad"; exit 1; fi
-echo "symbols: all exported symbols start with gms_"
+# libgms exports exactly its public API: the global symbols the archive
+# defines ($1) must equal the functions and objects the public headers
+# declare ($2, from tools/public-symbols.sh), both ways.
+lib=$1 pub=$2
+tmp=$(mktemp -d) || exit 1
+trap 'rm -rf "$tmp"' EXIT
+nm -g --defined-only "$lib" | awk 'NF==3 && $2 ~ /[TDBRCVW]/ {print $3}' | sort -u > "$tmp/lib"
+sort -u "$pub" > "$tmp/pub"
+rc=0
+extra=$(comm -23 "$tmp/lib" "$tmp/pub")
+if [ -n "$extra" ]; then echo "symbols: exported but not declared in a public header:"; echo "$extra" | sed 's/^/  /'; rc=1; fi
+missing=$(comm -13 "$tmp/lib" "$tmp/pub")
+if [ -n "$missing" ]; then echo "symbols: declared in a public header but not defined by libgms:"; echo "$missing" | sed 's/^/  /'; rc=1; fi
+bad=$(grep -v '^gms_' "$tmp/lib" || true)
+if [ -n "$bad" ]; then echo "symbols: exported without the gms_ prefix:"; echo "$bad" | sed 's/^/  /'; rc=1; fi
+[ $rc -eq 0 ] && echo "symbols: libgms exports exactly the $(wc -l < "$tmp/pub") public symbols"
+exit $rc

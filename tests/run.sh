@@ -13,6 +13,7 @@ for t in "$B"/tests/test_*; do
   [ -n "$p" ] || { p=0; f=1; }
   if [ "$rc" -ne 0 ] && [ "$f" -eq 0 ]; then f=1; fi
   printf '%-40s %s passed, %s failed\n' "$(basename "$t")" "$p" "$f"
+  grep -h '^test_[a-z_]*: SKIPPED' "$t.err" 2>/dev/null | sed 's/^/    /'
   if [ "$f" -ne 0 ]; then bad="$bad $(basename "$t")"; sed 's/^/    /' "$t.err" | head -n 40; fi
   pass=$((pass + p)); fail=$((fail + f))
 done
