@@ -3,8 +3,10 @@
  * and rendering, and the bounds. */
 #include "init/pp.h"
 #include "t.h"
+#include <signal.h>
 #include <stdlib.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 /* the three code blocks of the paper's section 8, verbatim */
@@ -235,6 +237,31 @@ static void write_file(const char *rel, const char *text)
     if (nwritten < 128) snprintf(written[nwritten++], sizeof written[0], "%s", rel);
 }
 
+static void write_bytes(const char *rel, const char *data, size_t n)
+{
+    char p[512];
+    snprintf(p, sizeof p, "%s/%s", tmpdir, rel);
+    FILE *f = fopen(p, "wb");
+    if (!f) { perror(p); return; }
+    fwrite(data, 1, n, f);
+    fclose(f);
+    if (nwritten < 128) snprintf(written[nwritten++], sizeof written[0], "%s", rel);
+}
+
+/* every byte of s is printable ASCII, a newline, a tab, or part of valid
+ * UTF-8 above U+009F: nothing a terminal takes as a control sequence */
+static int terminal_safe(const char *s)
+{
+    for (const unsigned char *u = (const unsigned char *)s; *u; u++) {
+        if (*u == '\n' || *u == '\t' || (*u >= 32 && *u < 127)) continue;
+        if (*u == 0xC2 && u[1] >= 0xA0 && u[1] <= 0xBF) { u++; continue; }
+        if (*u >= 0xC3 && *u <= 0xDF && (u[1] & 0xC0) == 0x80) { u++; continue; }
+        fprintf(stderr, "  unsafe byte 0x%02X at offset %d\n", *u, (int)(u - (const unsigned char *)s));
+        return 0;
+    }
+    return 1;
+}
+
 /* ---- lexical rules ---- */
 static void test_lexer(void)
 {
@@ -262,6 +289,13 @@ static void test_lexer(void)
     run r;
     run_text(&r, "Pos 1 @\nPos 4,5,6\n");
     T_OK(r.nlines == 1 && strcmp(r.lines[0], "Pos 4 5 6") == 0 && gms_diags_errors(r.d) == 1);
+    run_close(&r);
+    /* one lexical error per line: a line of foreign text is quoted once,
+     * not once per bad character */
+    run_text(&r, "root:x:0:0:root:/root:/bin/bash\nPos 1 @ $ % \"open\nPos 2\n");
+    T_OK(r.nlines == 1 && strcmp(r.lines[0], "Pos 2") == 0);
+    T_CHECK(gms_diags_errors(r.d) == 2, "%d errors", gms_diags_errors(r.d));
+    T_OK(starts(first_error(&r), "t.sim:1:5: unexpected character ':'"));
     run_close(&r);
     /* scanner calls on a line */
     run_open(&r);
@@ -656,6 +690,171 @@ static void test_include(void)
     run_close(&r);
 }
 
+/* ---- what #include may read, and how much of it a message may show ---- */
+
+/* In a child (so that a regression that blocks fails rather than hangs the
+ * suite; the alarm is only that guard): read main.sim, which includes a
+ * FIFO, then the FIFO as the top-level file.  The first errors come back
+ * through a pipe. */
+static void fifo_child(int wfd, const char *mainp, const char *fifo)
+{
+    alarm(60);
+    char msg[2048];
+    run r;
+    run_open(&r);
+    int rc = gms_pp_open_file(r.pp, mainp);
+    run_lines(&r);
+    int n = snprintf(msg, sizeof msg, "%d %d %d|%s|", rc, r.nlines, gms_diags_errors(r.d), first_error(&r));
+    run_close(&r);
+    run_open(&r);
+    rc = gms_pp_open_file(r.pp, fifo);
+    snprintf(msg + n, sizeof msg - (size_t)n, "%d|%s", rc, first_error(&r));
+    run_close(&r);
+    if (write(wfd, msg, strlen(msg)) < 0) _exit(3);
+    _exit(0);
+}
+
+static void test_include_files(void)
+{
+    char p[512], fifo[512], want[4096];
+    /* a FIFO: refused at once, never opened for a blocking read */
+    snprintf(fifo, sizeof fifo, "%s/fifo.sim", tmpdir);
+    T_OK(mkfifo(fifo, 0600) == 0);
+    if (nwritten < 128) snprintf(written[nwritten++], sizeof written[0], "fifo.sim");
+    write_file("fifo_main.sim", "#include \"fifo.sim\"\nPos 1\n");
+    snprintf(p, sizeof p, "%s/fifo_main.sim", tmpdir);
+    int fds[2];
+    T_OK(pipe(fds) == 0);
+    fflush(NULL);
+    pid_t pid = fork();
+    if (pid == 0) { close(fds[0]); fifo_child(fds[1], p, fifo); }
+    close(fds[1]);
+    char got[2048];
+    size_t k = 0;
+    ssize_t m;
+    while (k < sizeof got - 1 && (m = read(fds[0], got + k, sizeof got - 1 - k)) > 0) k += (size_t)m;
+    got[k] = 0;
+    close(fds[0]);
+    int status = 0;
+    T_OK(pid > 0 && waitpid(pid, &status, 0) == pid);
+    T_CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0, "child %s %d",
+            WIFSIGNALED(status) ? "killed by signal" : "exit", WIFSIGNALED(status) ? WTERMSIG(status)
+            : WEXITSTATUS(status));
+    snprintf(want, sizeof want, "0 1 1|%s:1:10: cannot read '%s': it is not a regular file (it is a FIFO)|"
+             "-1|:0:0: cannot read '%s': it is not a regular file (it is a FIFO)", p, fifo, fifo);
+    T_CHECK(strcmp(got, want) == 0, "\n  got  '%s'\n  want '%s'", got, want);
+    /* a device: refused, not read (/dev/zero would be read to the size bound) */
+    write_file("dev.sim", "#include \"/dev/null\"\n#include \"/dev/zero\"\nPos 1\n");
+    snprintf(p, sizeof p, "%s/dev.sim", tmpdir);
+    run r;
+    run_open(&r);
+    gms_pp_open_file(r.pp, p);
+    run_lines(&r);
+    T_OK(r.nlines == 1 && gms_diags_errors(r.d) == 2);
+    snprintf(want, sizeof want, "%s:1:10: cannot read '/dev/null': it is not a regular file "
+             "(it is a character device)", p);
+    T_OK(starts(first_error(&r), want));
+    run_close(&r);
+
+    /* a text file that is not a scenario: one error, one line quoted, the
+     * rest not read (a note says so); the including file goes on */
+    write_file("passwd", "root:x:0:0:root:/root:/bin/bash\n"
+                         "daemon:x:1:1:daemon:/usr/sbin:/usr/sbin/nologin\n"
+                         "bin:x:2:2:bin:/bin:/usr/sbin/nologin\n");
+    write_file("pw.sim", "#include \"passwd\"\nPos 1\n");
+    snprintf(p, sizeof p, "%s/pw.sim", tmpdir);
+    run_open(&r);
+    gms_pp_open_file(r.pp, p);
+    run_lines(&r);
+    {
+        char out[8192];
+        gms_diags_render_str(r.d, out, sizeof out);
+        T_CHECK(gms_diags_errors(r.d) == 1 && r.nlines == 1 && strcmp(r.lines[0], "Pos 1") == 0, "%s", out);
+        snprintf(want, sizeof want,
+                 "%s/passwd:1:5: error: unexpected character ':'\n"
+                 "root:x:0:0:root:/root:/bin/bash\n"
+                 "    ^\n"
+                 "  included from %s:1\n"
+                 "%s:1:10: note: the rest of '%s/passwd' was not read "
+                 "(an included file is read up to its first error)\n"
+                 "#include \"passwd\"\n"
+                 "         ^\n", tmpdir, p, p, tmpdir);
+        T_CHECK(strcmp(out, want) == 0, "\n%s", out);
+    }
+    run_close(&r);
+    /* the same when the first error is the executive's: lines that lex
+     * (a key's base64) are not delivered after it */
+    write_file("key", "b3BlbnNzaC1rZXktdjEAAAAABG5vbmUAAAAEbm9uZQ\n"
+                      "AAAAAAAAABAAABlwAAAAdzc2gtcnNhAAAAAwEAAQAAAYEA\n"
+                      "; a comment\n"
+                      "xYzSECRET\n");
+    write_file("key.sim", "#include \"key\"\nPos 1\n");
+    snprintf(p, sizeof p, "%s/key.sim", tmpdir);
+    run_open(&r);
+    gms_pp_open_file(r.pp, p);
+    {
+        gms_scan *s;
+        int n = 0, pos = 0;
+        while (gms_pp_next(r.pp, &s) > 0) {
+            n++;
+            if (gms_scan_keyword(s, "Pos")) pos++;
+            else gms_scan_error(s, "expected a command keyword");
+        }
+        char out[8192];
+        gms_diags_render_str(r.d, out, sizeof out);
+        T_CHECK(n == 2 && pos == 1 && gms_diags_errors(r.d) == 1, "%d lines\n%s", n, out);
+        T_OK(strstr(out, "b3Blbn") != NULL && strstr(out, "AAAAAAAAAB") == NULL && strstr(out, "SECRET") == NULL);
+        T_OK(strstr(out, "note: the rest of '") != NULL);
+    }
+    run_close(&r);
+    /* an error on the last line: nothing is left, so no note; an unterminated
+     * #if in an abandoned file is not reported (its #endif was not read) */
+    write_file("last.sim", "Pos 1\nPos @\n; only a comment\n\n");
+    write_file("ifs.sim", "#if 1\nPos @\nPos 2\n#endif\n");
+    write_file("li.sim", "#include \"last.sim\"\n#include \"ifs.sim\"\n#if 1\nPos 1\n");
+    snprintf(p, sizeof p, "%s/li.sim", tmpdir);
+    run_open(&r);
+    gms_pp_open_file(r.pp, p);
+    run_lines(&r);
+    {
+        char out[8192];
+        gms_diags_render_str(r.d, out, sizeof out);
+        int notes = 0;
+        for (const char *q = out; (q = strstr(q, "note: the rest of")) != NULL; q++) notes++;
+        T_CHECK(gms_diags_errors(r.d) == 3 && notes == 1 && r.nlines == 2, "%s", out);
+        T_OK(strstr(out, "ifs.sim' was not read") != NULL);
+        snprintf(want, sizeof want, "%s:3:1: error: unterminated #if", p);   /* the top file's own */
+        T_OK(strstr(out, want) != NULL);
+    }
+    run_close(&r);
+    /* a binary file (NUL bytes), or UTF-16: refused before any of it is shown */
+    write_bytes("bin.dat", "\x7f" "ELF\x02\x01\x01\0\0\0secret\n\x1b[2Jmore\n", 26);
+    write_bytes("u16.sim", "\xff\xfeP\0o\0s\0 \0" "1\0\n\0", 14);
+    write_file("bin.sim", "#include \"bin.dat\"\n#include \"u16.sim\"\nPos 1\n");
+    snprintf(p, sizeof p, "%s/bin.sim", tmpdir);
+    run_open(&r);
+    gms_pp_open_file(r.pp, p);
+    run_lines(&r);
+    {
+        char out[8192];
+        gms_diags_render_str(r.d, out, sizeof out);
+        T_CHECK(gms_diags_errors(r.d) == 2 && r.nlines == 1, "%s", out);
+        snprintf(want, sizeof want, "%s:1:10: cannot read '%s/bin.dat': it is not a text file "
+                 "(it contains NUL bytes)", p, tmpdir);
+        T_OK(starts(first_error(&r), want));
+        T_OK(strstr(out, "secret") == NULL && strstr(out, "ELF") == NULL);
+        T_OK(strstr(out, "u16.sim': it is not a text file (it contains NUL bytes; it looks like "
+                         "UTF-16: save it as UTF-8)") != NULL);
+    }
+    run_close(&r);
+    /* the top-level file is read the same way */
+    run_open(&r);
+    snprintf(p, sizeof p, "%s/bin.dat", tmpdir);
+    T_OK(gms_pp_open_file(r.pp, p) == -1 && gms_diags_errors(r.d) == 1);
+    T_OK(gms_pp_open_file(r.pp, "/dev/null") == -1 && gms_diags_errors(r.d) == 2);
+    run_close(&r);
+}
+
 /* ---- the section-8 example, exactly as printed ---- */
 static void test_section8(void)
 {
@@ -811,6 +1010,39 @@ static void test_render(void)
     }
 }
 
+/* bytes a terminal acts on are shown escaped, in quoted lines, messages and
+ * file names; the caret stays under its column */
+static void test_render_escapes(void)
+{
+    run r;
+    run_open(&r);
+    /* ESC in a string, C1 CSI (U+009B), an invalid byte, a bidi override,
+     * a valid accented letter, then the error */
+    const char *t = "Frame \"a\x1b[2Jb\xc2\x9b\xff\xe2\x80\xae\xc3\xa9\" @\n";
+    gms_pp_open_string(r.pp, "x\x1b]0;t\x07.sim", t, strlen(t));
+    run_lines(&r);
+    gms_loc l = { 1, 1, 7, 0 };
+    gms_diag_error_at(r.d, l, "unknown frame \"%s\"", "a\x1b[2Jb\nc");
+    char out[2048];
+    gms_diags_render_str(r.d, out, sizeof out);
+    const char *want =
+        "x\\x1B]0;t\\x07.sim:1:24: error: unexpected character '@'\n"
+        "Frame \"a\\x1B[2Jb\\xC2\\x9B\\xFF\\xE2\\x80\\xAE\xc3\xa9\" @\n"
+        "                                           ^\n"   /* 43 columns: the accent is one */
+        "x\\x1B]0;t\\x07.sim:1:7: error: unknown frame \"a\\x1B[2Jb\\x0Ac\"\n"
+        "Frame \"a\\x1B[2Jb\\xC2\\x9B\\xFF\\xE2\\x80\\xAE\xc3\xa9\" @\n"
+        "      ^\n";
+    T_CHECK(strcmp(out, want) == 0, "\n%s", out);
+    T_OK(terminal_safe(out));
+    run_close(&r);
+    /* a tab in the line stays a tab under it; a control byte before the caret widens it */
+    run_text(&r, "Pos\t1 \x01 @\n");
+    gms_diags_render_str(r.d, out, sizeof out);
+    T_CHECK(strcmp(out, "t.sim:1:7: error: unexpected character (byte 0x01)\nPos\t1 \\x01 @\n   \t  ^\n") == 0,
+            "\n%s", out);
+    run_close(&r);
+}
+
 static void test_nearest(void)
 {
     const char *c[] = { "Frame", "Transform", "Construct", "Body", "orbiter body" };
@@ -860,6 +1092,32 @@ static void test_limits(void)
         T_OK(starts(first_error(&r), "t.sim:3:1: line too long (more than 20 characters)"));
         run_close(&r);
     }
+    /* an over-long line with continuations after it: one error, and its
+     * continuation lines are not read as new lines; continuation is judged
+     * as the lexer does (a '\\' or ';' inside a string does not count) */
+    {
+        run r;
+        run_open(&r);
+        gms_pp_limits lim;
+        gms_pp_get_limits(r.pp, &lim);
+        lim.max_line = 20;
+        gms_pp_set_limits(r.pp, &lim);
+        const char *t = "Pos 1, \\\n 2, 3, 4, 5, 6, 7, 8, 9, \\\n 10, \\ ; comment\n 11\n"   /* 1-4 */
+                        "Pos 7\n"                                                          /* 5 */
+                        "Frame \"a;b\\\\\" 33333333333333333 \\\n Pos 8\n"                /* 6-7 */
+                        "Frame \"a;b\\\" 33333333333333333 \\\nPos 9\n"                   /* 8-9 */
+                        "Pos 10";
+        gms_pp_open_string(r.pp, "t.sim", t, strlen(t));
+        run_lines(&r);
+        char out[4096];
+        gms_diags_render_str(r.d, out, sizeof out);
+        T_CHECK(r.nlines == 3 && strcmp(r.lines[0], "Pos 7") == 0 && strcmp(r.lines[1], "Pos 9") == 0 &&
+                strcmp(r.lines[2], "Pos 10") == 0, "%d lines\n%s", r.nlines, out);
+        T_CHECK(gms_diags_errors(r.d) == 3, "%s", out);
+        T_OK(starts(first_error(&r), "t.sim:2:1: line too long (more than 20 characters)"));
+        T_OK(strstr(out, "t.sim:6:1: error: line too long") && strstr(out, "t.sim:8:1: error: line too long"));
+        run_close(&r);
+    }
     /* tokens per line */
     {
         run r;
@@ -907,16 +1165,49 @@ static void test_limits(void)
         T_OK(gms_diags_errors(r.d) > 0);
         char out[1 << 14];
         gms_diags_render_str(r.d, out, sizeof out);
+        /* every error is located, one per line at most, and the quoted
+         * lines escape the bytes a terminal would act on */
+        int lines = 1, located = 0, nerr = gms_diags_errors(r.d);
+        for (int i = 0; i < 2048; i++) lines += text[i] == '\n';
+        for (int k = 0; k < gms_diags_count(r.d); k++) {
+            int sev; gms_loc l;
+            gms_diags_get(r.d, k, &sev, &l, NULL);
+            located += sev == GMS_DIAG_ERROR && l.file == 1 && l.line >= 1 && l.line <= lines && l.col >= 1;
+        }
         run_close(&r);
-        const char *bad[] = { "#if", "#if (", "#elif", "#define", "#include \"", "\"", "\\", "(((",
-                              "#if 1\n#if 0\n#else\n#elif 1", "#define A \"x\"\nA.y", "#define A ,\nPos A A",
-                              "#define M (\nPos M M M 1", "#define M )\nPos 1 M M", "#define E\n#if E\n#endif" };
+        T_CHECK(nerr <= lines && located == nerr && terminal_safe(out), "%d errors, %d located, %d lines",
+                nerr, located, lines);
+        /* each input ends normally (or fatally) with exactly the expected first error */
+        static const struct { const char *text; int errors, lines; const char *first; } bad[] = {
+            { "#if", 2, 0, "t.sim:1:1: #if with no expression" },   /* and unterminated */
+            { "#if (", 2, 0, "t.sim:1:6: expected an expression" },
+            { "#elif", 1, 0, "t.sim:1:1: #elif without #if" },
+            { "#define", 1, 0, "t.sim:1:8: #define expects a symbol name" },
+            { "#include \"", 1, 0, "t.sim:1:10: unterminated string" },
+            { "\"", 1, 0, "t.sim:1:1: unterminated string" },
+            { "\\", 0, 0, "" },
+            { "(((", 1, 1, "t.sim:1:4: expected an expression" },
+            { "#if 1\n#if 0\n#else\n#elif 1", 2, 0, "t.sim:4:1: #elif after #else" },
+            { "#define A \"x\"\nA.y", 0, 1, "" },
+            { "#define A ,\nPos A A", 0, 1, "" },
+            { "#define M (\nPos M M M 1", 1, 1, "t.sim:2:12: expected ')'" },
+            { "#define M )\nPos 1 M M", 0, 1, "" },
+            { "#define E\n#if E\n#endif", 1, 0, "t.sim:2:6: expected an expression after #if" },
+        };
         for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
-            run_text(&r, bad[i]);
+            run_text(&r, bad[i].text);
             gms_diags_render_str(r.d, out, sizeof out);
+            T_CHECK(gms_diags_errors(r.d) == bad[i].errors && r.nlines == bad[i].lines && r.last == 0 &&
+                    starts(first_error(&r), bad[i].first),
+                    "'%s': %d errors, %d lines, last %d:\n%s", bad[i].text, gms_diags_errors(r.d),
+                    r.nlines, r.last, out);
+            for (int k = 0; k < gms_diags_count(r.d); k++) {
+                int sev; gms_loc l; const char *m;
+                gms_diags_get(r.d, k, &sev, &l, &m);
+                T_CHECK(l.file == 1 && l.line >= 1 && l.col >= 1, "'%s': '%s' unlocated", bad[i].text, m);
+            }
             run_close(&r);
         }
-        T_OK(1);
     }
 }
 
@@ -961,8 +1252,10 @@ int main(void)
     T_RUN(test_conditionals);
     T_RUN(test_error_warning);
     T_RUN(test_include);
+    T_RUN(test_include_files);
     T_RUN(test_section8);
     T_RUN(test_render);
+    T_RUN(test_render_escapes);
     T_RUN(test_nearest);
     T_RUN(test_limits);
     T_RUN(test_two);

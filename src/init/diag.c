@@ -11,6 +11,7 @@ typedef struct diag_file {
     char *name;
     char *text; size_t len;
     int cline; size_t coff;     /* cached position for line look-up */
+    int nerr;                   /* errors located in this file */
 } diag_file;
 
 typedef struct diag_chain {
@@ -81,7 +82,7 @@ int gms_diags_add_file(gms_diags *d, const char *name, char *text, size_t len)
     }
     strcpy(nm, name);
     diag_file *f = &d->f[d->nf];
-    f->name = nm; f->text = text; f->len = len; f->cline = 1; f->coff = 0;
+    f->name = nm; f->text = text; f->len = len; f->cline = 1; f->coff = 0; f->nerr = 0;
     return d->nf++;
 }
 
@@ -90,6 +91,11 @@ const char *gms_diags_file_text(const gms_diags *d, int file, size_t *len)
     if (file <= 0 || file >= d->nf) { if (len) *len = 0; return NULL; }
     if (len) *len = d->f[file].len;
     return d->f[file].text;
+}
+
+int gms_diags_file_errors(const gms_diags *d, int file)
+{
+    return file > 0 && file < d->nf ? d->f[file].nerr : 0;
 }
 
 const char *gms_diags_file_name(const gms_diags *d, int file)
@@ -158,6 +164,7 @@ void gms_diag_vadd(gms_diags *d, int sev, gms_loc loc, const char *fmt, va_list 
     if (!d) return;
     if (sev == GMS_DIAG_ERROR) {
         d->nerr++;
+        if (loc.file > 0 && loc.file < d->nf) d->f[loc.file].nerr++;
         if (d->stopped) return;
     } else if (sev == GMS_DIAG_WARNING) {
         d->nwarn++;
@@ -271,6 +278,70 @@ static const char *find_line(diag_file *f, int line, size_t *llen)
     return p;
 }
 
+/* Text from the input (source lines, names, file names) may hold any byte:
+ * control characters, C1 controls, invalid UTF-8 and bidirectional
+ * overrides are shown as \xNN so that nothing reaches the terminal as a
+ * control sequence.  One character at p[i] (i < n): its bytes go to out
+ * (room for 4 * 4), *w is its width in columns; returns the bytes consumed. */
+static size_t clean_char(const char *p, size_t i, size_t n, int keep_tab, char *out,
+                         size_t *olen, size_t *w)
+{
+    static const char hex[] = "0123456789ABCDEF";
+    const unsigned char *u = (const unsigned char *)p + i;
+    size_t avail = n - i, len = 0;
+    unsigned cp = 0;
+    if (u[0] < 0x80) {
+        if ((u[0] >= 32 && u[0] != 127) || (u[0] == '\t' && keep_tab)) {
+            out[0] = (char)u[0]; *olen = 1; *w = 1;
+            return 1;
+        }
+    } else if (u[0] >= 0xC2 && u[0] <= 0xF4) {
+        len = u[0] < 0xE0 ? 2 : u[0] < 0xF0 ? 3 : 4;
+        cp = u[0] & (0x7Fu >> len);
+        if (len > avail) len = 0;
+        for (size_t k = 1; k < len; k++) {
+            if ((u[k] & 0xC0) != 0x80) { len = 0; break; }
+            cp = cp << 6 | (u[k] & 0x3Fu);
+        }
+        /* overlong forms, surrogates, beyond U+10FFFF; C1 controls, bidi controls */
+        if (len && ((len == 3 && cp < 0x800) || (len == 4 && (cp < 0x10000 || cp > 0x10FFFF)) ||
+                    (cp >= 0xD800 && cp <= 0xDFFF) || cp <= 0x9F || cp == 0x200E ||
+                    cp == 0x200F || (cp >= 0x202A && cp <= 0x202E) || (cp >= 0x2066 && cp <= 0x2069)))
+            len = 0;
+        if (len) {
+            memcpy(out, u, len); *olen = len; *w = 1;
+            return len;
+        }
+    }
+    /* escape the bytes of a rejected sequence together, so one character is one unit */
+    size_t k = 1;
+    if (u[0] >= 0xC2 && u[0] <= 0xF4) {
+        size_t want = u[0] < 0xE0 ? 2 : u[0] < 0xF0 ? 3 : 4;
+        while (k < want && k < avail && (u[k] & 0xC0) == 0x80) k++;
+    }
+    for (size_t j = 0; j < k; j++) {
+        out[4 * j] = '\\'; out[4 * j + 1] = 'x';
+        out[4 * j + 2] = hex[u[j] >> 4]; out[4 * j + 3] = hex[u[j] & 15];
+    }
+    *olen = 4 * k; *w = 4 * k;
+    return k;
+}
+
+static void sput_clean(sink *s, const char *p, size_t n)
+{
+    char buf[256];
+    size_t k = 0;
+    for (size_t i = 0; i < n;) {
+        size_t ol, w;
+        if (k + 16 > sizeof buf) { sput(s, buf, k); k = 0; }
+        i += clean_char(p, i, n, 0, buf + k, &ol, &w);
+        k += ol;
+    }
+    sput(s, buf, k);
+}
+
+static void sput_cleans(sink *s, const char *p) { sput_clean(s, p, strlen(p)); }
+
 static void render_source(sink *s, gms_diags *d, gms_loc loc)
 {
     size_t len;
@@ -285,24 +356,25 @@ static void render_source(sink *s, gms_diags *d, gms_loc loc)
         a = col > BEFORE ? col - BEFORE : 0;
         b = a + WIN < len ? a + WIN : len;
     }
-    char buf[WIN + 16]; size_t k = 0;
-    if (a > 0) { memcpy(buf, "...", 3); k = 3; }
-    for (size_t i = a; i < b; i++) {
-        unsigned char c = (unsigned char)p[i];
-        buf[k++] = (c < 32 && c != '\t') || c == 127 ? '?' : (char)c;
+    /* the quoted line and the caret line, character by character, so the
+     * caret stays under its column when characters are escaped */
+    char buf[4 * (WIN + 4) + 16], cbuf[4 * (WIN + 4) + 16];
+    size_t k = 0, ck = 0, i = a;
+    if (a > 0) { memcpy(buf, "...", 3); k = 3; memcpy(cbuf, "   ", 3); ck = 3; }
+    while (i < b) {
+        size_t ol, w, at = i;
+        i += clean_char(p, i, len, 1, buf + k, &ol, &w);
+        k += ol;
+        if (at < col) {
+            if (ol == 1 && buf[k - 1] == '\t') cbuf[ck++] = '\t';
+            else for (size_t j = 0; j < w; j++) cbuf[ck++] = ' ';
+        }
     }
     if (b < len) { memcpy(buf + k, "...", 3); k += 3; }
     buf[k++] = '\n';
     sput(s, buf, k);
-    k = 0;
-    if (a > 0) { memcpy(buf, "   ", 3); k = 3; }
-    for (size_t i = a; i < col; i++) {
-        unsigned char c = (unsigned char)p[i];
-        if ((c & 0xC0) == 0x80) continue;      /* UTF-8 continuation byte */
-        buf[k++] = c == '\t' ? '\t' : ' ';
-    }
-    buf[k++] = '^'; buf[k++] = '\n';
-    sput(s, buf, k);
+    cbuf[ck++] = '^'; cbuf[ck++] = '\n';
+    sput(s, cbuf, ck);
 }
 
 static const char *sev_name(int sev)
@@ -314,21 +386,31 @@ static void render_entry(sink *s, gms_diags *d, const diag_entry *e)
 {
     gms_loc loc = e->loc;
     if (loc.file <= 0 || loc.file >= d->nf) {
-        sprint(s, "gms: %s: %s\n", sev_name(e->sev), e->msg);
+        sprint(s, "gms: %s: ", sev_name(e->sev));
+        sput_cleans(s, e->msg);
+        sput(s, "\n", 1);
         return;
     }
-    sprint(s, "%s:%d:%d: %s: %s\n", d->f[loc.file].name, loc.line, loc.col,
-           sev_name(e->sev), e->msg);
+    sput_cleans(s, d->f[loc.file].name);
+    sprint(s, ":%d:%d: %s: ", loc.line, loc.col, sev_name(e->sev));
+    sput_cleans(s, e->msg);
+    sput(s, "\n", 1);
     render_source(s, d, loc);
     int c = loc.chain, guard = 0;
     while (c > 0 && c < d->nc && guard++ < 1000) {
         const diag_chain *ch = &d->c[c];
         const char *fn = gms_diags_file_name(d, ch->at.file);
-        if (ch->kind == GMS_CHAIN_MACRO)
-            sprint(s, "  in expansion of macro %s defined at %s:%d:%d\n",
-                   ch->name ? ch->name : "?", fn, ch->at.line, ch->at.col);
-        else
-            sprint(s, "  included from %s:%d\n", fn, ch->at.line);
+        if (ch->kind == GMS_CHAIN_MACRO) {
+            sput_cleans(s, "  in expansion of macro ");
+            sput_cleans(s, ch->name ? ch->name : "?");
+            sput_cleans(s, " defined at ");
+            sput_cleans(s, fn);
+            sprint(s, ":%d:%d\n", ch->at.line, ch->at.col);
+        } else {
+            sput_cleans(s, "  included from ");
+            sput_cleans(s, fn);
+            sprint(s, ":%d\n", ch->at.line);
+        }
         c = ch->parent;
     }
 }

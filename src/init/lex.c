@@ -91,8 +91,12 @@ static gms_loc lloc(const lexer *L, size_t i)
 static void lerr(lexer *L, size_t i, const char *fmt, ...) GMS_PRINTF(3, 4);
 static void lerr(lexer *L, size_t i, const char *fmt, ...)
 {
+    /* one error per line: the line is not delivered anyway, and a line of
+     * foreign text (an included /etc/passwd) would otherwise be quoted
+     * once per bad character */
+    int first = !L->info->bad;
     L->info->bad = 1;
-    if (L->quiet) return;
+    if (L->quiet || !first) return;
     va_list ap;
     va_start(ap, fmt);
     gms_diag_vadd(L->d, GMS_DIAG_ERROR, lloc(L, i), fmt, ap);
@@ -110,6 +114,26 @@ static void push(lexer *L, pp_tok *t)
     }
     if (gms_toks_push(L->out, t)) L->oom = 1;
     L->info->end = t->loc; L->info->end.col += t->len;
+}
+
+/* Whether the physical line p[i, e) ends in a continuation: its last
+ * character outside strings and before a comment is '\' (the rule the
+ * tokenizer below applies, without making tokens). */
+static int continues(const char *p, size_t i, size_t e)
+{
+    int cont = 0;
+    while (i < e) {
+        unsigned char c = (unsigned char)p[i];
+        if (c == ';') break;
+        if (is_blank(c)) { i++; continue; }
+        cont = c == '\\';
+        if (c == '"') {
+            for (i++; i < e && p[i] != '"'; i++)
+                if (p[i] == '\\') i++;
+        }
+        i++;
+    }
+    return cont;
 }
 
 int gms_lex_line(gms_src *src, gms_diags *d, const gms_pp_limits *lim,
@@ -136,6 +160,15 @@ int gms_lex_line(gms_src *src, gms_diags *d, const gms_pp_limits *lim,
         if (total > lim->max_line) {
             lerr(&L, ls, "line too long (more than %zu characters)", lim->max_line);
             out->n = 0; info->directive = 0;
+            /* the rest of the logical line goes with it: its continuation
+             * lines are not read as new lines (one error, not one per piece) */
+            while (continues(text, ls, le) && src->pos < len) {
+                ls = src->pos;
+                nl = memchr(text + ls, '\n', len - ls);
+                le = nl ? (size_t)(nl - text) : len;
+                src->pos = nl ? le + 1 : len;
+                src->line++;
+            }
             return 1;
         }
         size_t i = ls;

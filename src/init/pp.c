@@ -6,10 +6,12 @@
  * can name the expansion chain. */
 #include "init/pp_impl.h"
 #include <errno.h>
+#include <fcntl.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 typedef struct pp_macro {
     char *name; int namelen;
@@ -289,7 +291,8 @@ int gms_pp_define_arg(gms_pp *pp, const char *arg)
 }
 
 /* ---- sources ---- */
-static int push_src(gms_pp *pp, int file, const char *path, int chain, const struct stat *st)
+static int push_src(gms_pp *pp, int file, const char *path, int chain, const struct stat *st,
+                    gms_loc inc_at)
 {
     char *p = malloc(strlen(path) + 1);
     if (!p || grow((void **)&pp->src, &pp->capsrc, pp->nsrc + 1, sizeof *pp->src)) {
@@ -304,6 +307,7 @@ static int push_src(gms_pp *pp, int file, const char *path, int chain, const str
     if (s->len >= 3 && memcmp(s->text, "\xEF\xBB\xBF", 3) == 0) s->pos = 3;
     s->chain = chain; s->cond_base = pp->ncond; s->path = p;
     if (st) { s->dev = st->st_dev; s->ino = st->st_ino; s->has_id = 1; }
+    s->inc_at = inc_at;
     return 0;
 }
 
@@ -318,25 +322,38 @@ int gms_pp_open_string(gms_pp *pp, const char *name, const char *text, size_t le
     if (len) memcpy(copy, text, len);
     int f = gms_diags_add_file(pp->d, name, copy, len);
     if (f < 0) { pp->fatal = 1; return -1; }
-    return push_src(pp, f, name, 0, NULL);
+    return push_src(pp, f, name, 0, NULL, NOLOC);
 }
 
-/* read a whole file; the error is recorded at `at` */
+static const char *file_kind(mode_t m)
+{
+    return S_ISDIR(m) ? "a directory" : S_ISFIFO(m) ? "a FIFO" : S_ISCHR(m) ? "a character device"
+         : S_ISBLK(m) ? "a block device" : S_ISSOCK(m) ? "a socket" : "not a plain file";
+}
+
+/* read a whole regular file; the error is recorded at `at` */
 static int read_file(gms_pp *pp, const char *path, gms_loc at, int chain)
 {
-    FILE *fp = fopen(path, "rb");
-    if (!fp) { perr(pp, at, "cannot open '%s': %s", path, strerror(errno)); return -1; }
+    /* O_NONBLOCK: opening a FIFO must not wait for a writer; the type is
+     * checked on the opened descriptor, so it cannot change in between */
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+    if (fd < 0) { perr(pp, at, "cannot open '%s': %s", path, strerror(errno)); return -1; }
     struct stat st;
     memset(&st, 0, sizeof st);
-    int have_id = fstat(fileno(fp), &st) == 0;
-    if (have_id && S_ISDIR(st.st_mode)) {
-        perr(pp, at, "cannot read '%s': is a directory", path);
-        fclose(fp); return -1;
+    if (fstat(fd, &st) != 0) {
+        perr(pp, at, "cannot read '%s': %s", path, strerror(errno));
+        close(fd); return -1;
     }
+    if (!S_ISREG(st.st_mode)) {
+        perr(pp, at, "cannot read '%s': it is not a regular file (it is %s)", path, file_kind(st.st_mode));
+        close(fd); return -1;
+    }
+    int fl = fcntl(fd, F_GETFL);
+    if (fl >= 0) (void)fcntl(fd, F_SETFL, fl & ~O_NONBLOCK);
     /* an include cycle: the same file is open on the stack */
     for (int i = 0; i < pp->nsrc; i++) {
         gms_src *s = &pp->src[i];
-        if (have_id && s->has_id && s->dev == st.st_dev && s->ino == st.st_ino) {
+        if (s->has_id && s->dev == st.st_dev && s->ino == st.st_ino) {
             size_t need = 64;
             for (int j = i; j < pp->nsrc; j++) need += strlen(pp->src[j].path) + 4;
             need += strlen(path);
@@ -348,37 +365,52 @@ static int read_file(gms_pp *pp, const char *path, gms_loc at, int chain)
                 perr(pp, at, "#include cycle: %s", msg);
                 free(msg);
             } else perr(pp, at, "#include cycle including '%s'", path);
-            fclose(fp); return -1;
+            close(fd); return -1;
         }
+    }
+    if (st.st_size > 0 && (uintmax_t)st.st_size > pp->lim.max_file) {
+        perr(pp, at, "%s: file too large (limit %zu bytes)", path, pp->lim.max_file);
+        close(fd); return -1;
     }
     size_t cap = 0, n = 0;
     char *buf = NULL;
+    int rerr = 0;
     for (;;) {
         if (n == cap) {
             size_t nc = cap ? cap * 2 : 65536;
             if (nc > pp->lim.max_file + 1) nc = pp->lim.max_file + 1;
             if (nc <= cap) {
                 perr(pp, at, "%s: file too large (limit %zu bytes)", path, pp->lim.max_file);
-                free(buf); fclose(fp); return -1;
+                free(buf); close(fd); return -1;
             }
             char *b = realloc(buf, nc);
-            if (!b) { free(buf); fclose(fp); oom(pp); return -1; }
+            if (!b) { free(buf); close(fd); oom(pp); return -1; }
             buf = b; cap = nc;
         }
-        size_t k = fread(buf + n, 1, cap - n, fp);
-        n += k;
+        ssize_t k = read(fd, buf + n, cap - n);
+        if (k < 0 && errno == EINTR) continue;
+        if (k < 0) { rerr = errno; break; }
         if (k == 0) break;
+        n += (size_t)k;
     }
-    int rerr = ferror(fp);
-    fclose(fp);
-    if (rerr) { perr(pp, at, "error reading '%s'", path); free(buf); return -1; }
+    close(fd);
+    if (rerr) { perr(pp, at, "error reading '%s': %s", path, strerror(rerr)); free(buf); return -1; }
     if (n > pp->lim.max_file) {
         perr(pp, at, "%s: file too large (limit %zu bytes)", path, pp->lim.max_file);
         free(buf); return -1;
     }
+    /* a NUL byte: not a scenario (a binary file, or UTF-16); refused before
+     * any of it can be quoted in a message */
+    if (n && memchr(buf, 0, n)) {
+        int utf16 = n >= 2 && (((unsigned char)buf[0] == 0xFF && (unsigned char)buf[1] == 0xFE) ||
+                               ((unsigned char)buf[0] == 0xFE && (unsigned char)buf[1] == 0xFF));
+        perr(pp, at, "cannot read '%s': it is not a text file (it contains NUL bytes%s)", path,
+             utf16 ? "; it looks like UTF-16: save it as UTF-8" : "");
+        free(buf); return -1;
+    }
     int f = gms_diags_add_file(pp->d, path, buf ? buf : malloc(1), n);
     if (f < 0) { pp->fatal = 1; return -1; }
-    return push_src(pp, f, path, chain, have_id ? &st : NULL);
+    return push_src(pp, f, path, chain, &st, at);
 }
 
 int gms_pp_open_file(gms_pp *pp, const char *path)
@@ -820,17 +852,31 @@ static void directive(gms_pp *pp, gms_src *src, const gms_lexed *info, size_t lp
     }
 }
 
-/* close the top source: unterminated #if groups are errors */
-static void pop_src(gms_pp *pp)
+/* close the top source: unterminated #if groups are errors (unless the
+ * source is abandoned: report, 0) */
+static void pop_src(gms_pp *pp, int report)
 {
     gms_src *s = &pp->src[pp->nsrc - 1];
-    if (pp->ncond > s->cond_base) {
+    if (pp->ncond > s->cond_base && report) {
         perr(pp, pp->cond[s->cond_base].loc, "unterminated #%s (no matching #endif)",
              "if");
-        pp->ncond = s->cond_base;
     }
+    pp->ncond = s->cond_base;
     free(s->path);
     pp->nsrc--;
+}
+
+/* nothing but blanks and comments left in src */
+static int rest_is_blank(const gms_src *src)
+{
+    int comment = 0;
+    for (size_t i = src->pos; i < src->len; i++) {
+        char c = src->text[i];
+        if (c == '\n') comment = 0;
+        else if (c == ';') comment = 1;
+        else if (!comment && c != ' ' && c != '\t' && c != '\r' && c != '\f' && c != '\v') return 0;
+    }
+    return 1;
 }
 
 int gms_pp_next(gms_pp *pp, gms_scan **line)
@@ -840,13 +886,23 @@ int gms_pp_next(gms_pp *pp, gms_scan **line)
         if (pp->fatal || gms_diags_stopped(pp->d)) return -1;
         if (pp->nsrc == 0) return 0;
         gms_src *src = &pp->src[pp->nsrc - 1];
+        /* An included file stops at its first error: a file that is not a
+         * scenario (/etc/passwd, a key) would otherwise have a line quoted
+         * or echoed in a message for every line it has. */
+        if (src->inc_at.file > 0 && gms_diags_file_errors(pp->d, src->file) > 0) {
+            if (!rest_is_blank(src))
+                gms_diag_note_at(pp->d, src->inc_at, "the rest of '%s' was not read "
+                                 "(an included file is read up to its first error)", src->path);
+            pop_src(pp, 0);
+            continue;
+        }
         size_t lpos = src->pos;
         int lline = src->line;
         int skip = skipping(pp);
         gms_lexed info;
         int r = gms_lex_line(src, pp->d, &pp->lim, &pp->raw, &info, skip);
         if (r < 0) { oom(pp); return -1; }
-        if (r == 0) { pop_src(pp); continue; }
+        if (r == 0) { pop_src(pp, 1); continue; }
         if (info.directive) { directive(pp, src, &info, lpos, lline); continue; }
         if (skip || info.bad || pp->raw.n == 0) continue;
         pp->out.n = 0;

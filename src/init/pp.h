@@ -49,9 +49,13 @@ void    gms_pp_set_limits(gms_pp *pp, const gms_pp_limits *lim);
 int gms_pp_define(gms_pp *pp, const char *name, const char *value);
 int gms_pp_define_arg(gms_pp *pp, const char *arg);
 
-/* Push a source to be read (a file through fopen, or a copy of an in-memory
- * text, name used in messages and as the base for relative #include).
- * 0 = ok, -1 = error recorded (cannot open, too large). */
+/* Push a source to be read (a file, or a copy of an in-memory text, name
+ * used in messages and as the base for relative #include).  A file (the
+ * top-level one or an #include) must be a regular text file: a FIFO, device
+ * or directory is refused without blocking, a file with NUL bytes too.  An
+ * included file is read up to its first error (a note says the rest was
+ * not), so a file that is not a scenario shows at most that one line.
+ * 0 = ok, -1 = error recorded (cannot open, not a regular text file, too large). */
 int gms_pp_open_file(gms_pp *pp, const char *path);
 int gms_pp_open_string(gms_pp *pp, const char *name, const char *text, size_t len);
 

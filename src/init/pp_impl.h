@@ -48,6 +48,7 @@ typedef struct gms_src {
     int cond_base;        /* #if depth when the source was opened */
     char *path;           /* as opened (for relative includes) */
     dev_t dev; ino_t ino; int has_id;
+    gms_loc inc_at;       /* the #include's file name; file 0: not included */
 } gms_src;
 
 typedef struct gms_lexed {
@@ -69,6 +70,8 @@ enum { GMS_CHAIN_INCLUDE = 1, GMS_CHAIN_MACRO = 2 };
  * Returns the file index (>= 1), or -1 when out of memory (text freed). */
 int gms_diags_add_file(gms_diags *d, const char *name, char *text, size_t len);
 const char *gms_diags_file_text(const gms_diags *d, int file, size_t *len);
+/* errors recorded so far with a location in `file` */
+int gms_diags_file_errors(const gms_diags *d, int file);
 /* chain entry: INCLUDE: at = the #include directive; MACRO: at = the
  * definition (name = macro name), parent = chain of the use.  Returns the
  * index (>= 1; equal entries are shared), 0 when out of memory. */
