@@ -270,7 +270,7 @@ static void test_rotation_switch(void)
     printf("rotation switch: |dw| RK4 phase %.3g, Cowell phase %.3g (|q - q_RK4| %.3g, step difference %.3g), "
            "trapezoidal phase %.3g\n",
            e_rk4, e_cow, dq_cow, jump, e_trap);
-    /* Cowell after RK4: no restart, no transient; at h = 0.01 Cowell is
+    /* Cowell after RK4: the history is rebuilt from the switch state; at h = 0.01 Cowell is
      * more accurate than RK4, so the error stays at the RK4 phase's level */
     T_CHECK(e_cow < 3 * e_rk4 + 1e-12, "Cowell phase error %.3g vs RK4 phase %.3g", e_cow, e_rk4);
     T_CHECK(dq_cow < 1e-8, "attitude differs from the RK4 run by %.3g", dq_cow);
