@@ -508,7 +508,8 @@ static void many_models(void)
 }
 
 /* A model output that becomes non-finite is a fault in that cycle: exit 2,
- * time, model and output named; outputs.csv never holds inf or nan. */
+ * the time (the cycle's end, as for a state), model and output named;
+ * outputs.csv never holds inf or nan. */
 static void nonfinite_outputs(void)
 {
     static const char head[] = "Units \"SI\"\nGravity Off\n#define deltaT 0.5\n#define Duration 5\n#define LogDT 0\n"
@@ -523,9 +524,11 @@ static void nonfinite_outputs(void)
     int rc = gms("run nf.sim --quiet --out nf");
     char *err = read_file("err.txt"), *csv = read_file("nf/outputs.csv"), *ev = read_file("nf/events.log");
     T_CHECK(rc == 2, "exit %d", rc);
-    T_CHECK(contains(err, "run-time fault: t=0: model \"Big\": non-finite output \"impulse\" (inf)"), "%s",
+    T_CHECK(contains(err, "run-time fault: t=0.5: model \"Big\": non-finite output \"impulse\" (inf)"), "%s",
             err ? err : "");
-    T_CHECK(contains(ev, "run-time fault: t=0: model \"Big\": non-finite output \"impulse\""), "events.log");
+    T_CHECK(contains(err, "complete up to t = 0.000000"), "%s", err ? err : "");
+    T_CHECK(ev && !strcmp(ev, "0.000000 run-time fault: t=0.5: model \"Big\": non-finite output \"impulse\" (inf)\n"),
+            "events.log: %s", ev ? ev : "");
     T_CHECK(csv && !contains(csv, "inf") && !contains(csv, "nan"), "outputs.csv:\n%s", csv ? csv : "");
     free(err);
     free(csv);
@@ -535,21 +538,23 @@ static void nonfinite_outputs(void)
     write_file("nf.sim", t);
     rc = gms("run nf.sim --quiet --out nf");
     err = read_file("err.txt");
-    T_CHECK(rc == 2 && contains(err, "t=0: model \"Big\": non-finite output \"impulse\" (") && contains(err, "nan)"),
+    T_CHECK(rc == 2 && contains(err, "t=0.5: model \"Big\": non-finite output \"impulse\" (") && contains(err, "nan)"),
             "exit %d, %s", rc, err ? err : "");
     free(err);
-    /* off until t = 1, then the impulse overflows (scale * |F| * dt): the
-     * rows before are written, then the fault */
-    snprintf(t, sizeof t, "%s#define Big_scale 1e160\nThruster \"Big\" Vehicle \"V\" Frame \"b\" Force 1e150, 0, 0\n"
-                          "Thruster Off\nAt 1 Set \"Big\" on 1\n", head);
+    /* a finite force whose impulse overflows in the fourth cycle
+     * (4 * 5e307): the rows before it are written, then the fault */
+    snprintf(t, sizeof t, "%s#define Big_scale 1e158\nThruster \"Big\" Vehicle \"V\" Frame \"b\" Force 1e150, 0, 0\n",
+             head);
     write_file("nf.sim", t);
     rc = gms("run nf.sim --quiet --out nf");
     err = read_file("err.txt");
     csv = read_file("nf/outputs.csv");
     T_CHECK(rc == 2, "exit %d", rc);
-    T_CHECK(contains(err, "run-time fault: t=1: model \"Big\": non-finite output \"impulse\" (inf)"), "%s",
+    T_CHECK(contains(err, "run-time fault: t=2: model \"Big\": non-finite output \"impulse\" (inf)"), "%s",
             err ? err : "");
-    T_CHECK(csv && !strcmp(csv, "time,Big.on,Big.impulse\n0,0,0\n0.5,0,0\n1,0,0\n"),
+    T_CHECK(contains(err, "complete up to t = 1.500000"), "%s", err ? err : "");
+    T_CHECK(count_lines(csv, "") == 5 && !strncmp(csv, "time,Big.on,Big.impulse\n0,1,0\n0.5,1,", 36) &&
+                contains(csv, "\n1.5,1,1.5e+308\n") && !contains(csv, "inf") && !contains(csv, "nan"),
             "rows to the last good cycle:\n%s", csv ? csv : "");
     free(err);
     free(csv);

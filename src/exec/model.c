@@ -217,25 +217,9 @@ void gms_model_free_all_(gms_sim *sim)
     sim->nmodel = 0;
 }
 
-/* A non-finite output is a fault in the cycle it appears, as a state is:
- * it would reach outputs.csv, conditions and other models.  The model
- * reports pointers into its own data, so this reads them in place (no
- * allocation); 128 is the most any caller asks a model for. */
-static int check_outputs(gms_model *m)
-{
-    if (!m->cls->outputs) return 0;
-    const char *names[128];
-    const double *vals[128];
-    int n = m->cls->outputs(m, names, vals, 128);
-    for (int j = 0; j < n; j++)
-        if (!isfinite(*vals[j]))
-            return gms_model_error(m, GMS_ERUN, "non-finite output \"%s\" (%g)", names[j], *vals[j]);
-    return 0;
-}
-
 /* Run one class of models in declaration order; kind -1 is the buffers
  * phase (Output, then Input).  A model runs on cycles that are multiples of
- * its `every`; after it ran, its outputs must be finite. */
+ * its `every`. */
 int gms_model_run_(gms_sim *sim, int kind)
 {
     double t = gms_sim_time(sim);
@@ -243,7 +227,6 @@ int gms_model_run_(gms_sim *sim, int kind)
         gms_model *m = sim->model[i];
         int rc = 0;
         if (kind < 0) {
-            if (!m->cls->output && !m->cls->input) continue;
             if (m->cls->output) rc = m->cls->output(m);
             if (!rc && m->cls->input) rc = m->cls->input(m);
         } else if (m->cls->kind == kind && m->cls->update) {
@@ -251,10 +234,7 @@ int gms_model_run_(gms_sim *sim, int kind)
              * sensors and controllers after propagation (step n+1) */
             if (sim->step % m->every) continue;
             rc = m->cls->update(m, t);
-        } else {
-            continue;
         }
-        if (!rc) rc = check_outputs(m);
         if (rc) return rc < 0 ? rc : GMS_ERUN;
     }
     return 0;

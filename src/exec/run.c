@@ -38,6 +38,8 @@ typedef struct run_ctx {
     int ch_states, ch_print, ch_events, ch_outputs;
     int nout;
     const double **outv;  /* the outputs.csv columns */
+    const char **outname; /* and for a fault, each column's output name */
+    int *outmodel;        /* and model index */
     out_rec *orec;
     size_t orec_n;
     const gms_run_opts *o;
@@ -182,9 +184,11 @@ static int outputs_setup(run_ctx *c, char **hdr, size_t *hdr_n, gms_run_result *
     char *col = NULL;
     size_t colcap = 0;
     c->outv = malloc((nout ? nout : 1) * sizeof *c->outv);
+    c->outname = malloc((nout ? nout : 1) * sizeof *c->outname);
+    c->outmodel = malloc((nout ? nout : 1) * sizeof *c->outmodel);
     c->orec_n = offsetof(out_rec, v) + nout * sizeof(double);
     c->orec = malloc(c->orec_n);
-    if (!buf || !c->outv || !c->orec) goto nomem;
+    if (!buf || !c->outv || !c->outname || !c->outmodel || !c->orec) goto nomem;
     size_t k = 4;
     memcpy(buf, "time", 4);
     for (int i = 0; i < sim->nmodel; i++) {
@@ -210,6 +214,8 @@ static int outputs_setup(run_ctx *c, char **hdr, size_t *hdr_n, gms_run_result *
                 return GMS_EIO;
             }
             k += (size_t)q;
+            c->outname[c->nout] = names[j];
+            c->outmodel[c->nout] = i;
             c->outv[c->nout++] = vals[j];
         }
     }
@@ -223,6 +229,32 @@ nomem:
     free(buf);
     snprintf(res->msg, sizeof res->msg, "out of memory for %zu model output columns", nout);
     return GMS_ENOMEM;
+}
+
+/* A non-finite model output is a fault in the cycle it appears, as a
+ * state is: it would reach outputs.csv, conditions and other models.  The
+ * models' output pointers were gathered at run start, so the check is one
+ * pass of loads and subtractions, without a branch per value. */
+static int outputs_bad(run_ctx *c, gms_run_result *res)
+{
+    /* x - x is 0 for a finite x and NaN otherwise; two sums keep the
+     * additions from waiting on each other */
+    double z0 = 0, z1 = 0;
+    int i = 0;
+    for (; i + 1 < c->nout; i += 2) {
+        z0 += *c->outv[i] - *c->outv[i];
+        z1 += *c->outv[i + 1] - *c->outv[i + 1];
+    }
+    if (i < c->nout) z0 += *c->outv[i] - *c->outv[i];
+    if (z0 + z1 == 0) return 0;
+    for (i = 0; i < c->nout; i++)
+        if (!isfinite(*c->outv[i])) {
+            snprintf(res->msg, sizeof res->msg, "t=%.17g: model \"%s\": non-finite output \"%s\" (%g)",
+                     gms_sim_time(c->sim), gms_model_name(c->sim->model[c->outmodel[i]]), c->outname[i],
+                     *c->outv[i]);
+            break;
+        }
+    return 1;
 }
 
 /* Text for a one-line format: prefix, s with line breaks and other control
@@ -403,6 +435,8 @@ static void ctx_free(run_ctx *c)
     if (c->pf) fclose(c->pf);
     free(c->pbuf);
     free(c->outv);
+    free(c->outname);
+    free(c->outmodel);
     free(c->orec);
 }
 
@@ -504,7 +538,7 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
         res->status = GMS_EIO;
     }
     double w0 = wall_now(), wlast = w0;
-    int64_t step0 = sim->step;
+    int64_t step0 = sim->step, good = sim->step;
     while (!res->status && sim->step < nstop) {
         int src = gms_sim_step(sim);
         if (src) {
@@ -512,6 +546,11 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
             res->status = src == GMS_EINPUT ? GMS_ERUN : src;
             break;
         }
+        if (c.nout && outputs_bad(&c, res)) {
+            res->status = GMS_ERUN;
+            break;
+        }
+        good = sim->step;
         int last = sim->step == nstop || sim->stop_requested || (o->interrupt && *o->interrupt);
         if ((sim->step % logk == 0 || last) && sample(&c)) {
             snprintf(res->msg, sizeof res->msg, "%s", gms_io_error(c.io));
@@ -539,8 +578,10 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
         }
     }
     res->wall = wall_now() - w0;
-    res->steps = sim->step - step0;
-    res->t_end = gms_sim_time(sim);
+    /* the last completed cycle: a cycle whose outputs failed the check
+     * advanced the state but is not one */
+    res->steps = good - step0;
+    res->t_end = sim->step == good ? gms_sim_time(sim) : sim->t0 + (double)good * sim->h;
     if (res->status == GMS_ERUN) {
         char pre[400];
         snprintf(pre, sizeof pre, "%.6f run-time fault: ", res->t_end);
