@@ -605,12 +605,14 @@ static void output_errors(void)
     free(err);
 
     /* options that are no time or interval */
-    static const char *const badopt[][2] = {{"--duration inf", "--duration must be finite"},
-                                            {"--duration nan", "--duration needs a number"},
-                                            {"--duration -1", "--duration must be >= 0"},
-                                            {"--duration 1e999", "--duration needs a number"},
-                                            {"--log-dt inf", "--log-dt must be finite"},
-                                            {"--log-dt -0.5", "--log-dt must be >= 0"}};
+    static const char *const badopt[][2] = {
+        {"--duration inf", "--duration must be a finite number of seconds >= 0 (got inf)"},
+        {"--duration nan", "--duration must be a finite number of seconds >= 0 (got nan)"},
+        {"--duration -1", "--duration must be a finite number of seconds >= 0 (got -1)"},
+        {"--duration 1e999", "--duration must be a finite number of seconds >= 0 (got 1e999)"},
+        {"--duration 12x", "--duration needs a number (got \"12x\")"},
+        {"--log-dt inf", "--log-dt must be a finite number of seconds >= 0 (got inf)"},
+        {"--log-dt -0.5", "--log-dt must be a finite number of seconds >= 0 (got -0.5)"}};
     for (size_t i = 0; i < sizeof badopt / sizeof badopt[0]; i++) {
         snprintf(cmd, sizeof cmd, "run ok.sim --quiet --out bo %s", badopt[i][0]);
         rc = gms(cmd);

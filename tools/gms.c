@@ -70,22 +70,20 @@ static void on_progress(void *ctx, double t, double frac, double speed)
     fflush(stderr);
 }
 
-/* a finite number >= 0 (a time or an interval) */
+/* a finite number of seconds >= 0 (a time or an interval; the message as
+ * gms_scenario_set_duration words it) */
 static int parse_num(const char *opt, const char *s, double *v)
 {
     char *e;
     errno = 0;
     *v = strtod(s, &e);
-    if (!*s || *e || errno || *v != *v) {
+    if (!*s || *e) {
         fprintf(stderr, "gms: error: %s needs a number (got \"%s\")\n", opt, s);
         return -1;
     }
-    if (!isfinite(*v)) {
-        fprintf(stderr, "gms: error: %s must be finite (got \"%s\")\n", opt, s);
-        return -1;
-    }
-    if (*v < 0) {
-        fprintf(stderr, "gms: error: %s must be >= 0 (got \"%s\")\n", opt, s);
+    /* ERANGE with a tiny result is an underflow: the number is usable */
+    if (!isfinite(*v) || *v < 0 || (errno == ERANGE && fabs(*v) > 1)) {
+        fprintf(stderr, "gms: error: %s must be a finite number of seconds >= 0 (got %s)\n", opt, s);
         return -1;
     }
     return 0;
@@ -192,8 +190,10 @@ int main(int argc, char **argv)
         gms_scenario_free(sc);
         return 1;
     }
-    if (has_dur) gms_scenario_set_duration(sc, duration);
-    if (has_log) gms_scenario_set_log_dt(sc, logdt);
+    /* a value that cannot be used is an error in the diagnostics, and the
+     * load below fails with it */
+    if (has_dur) (void)gms_scenario_set_duration(sc, duration);
+    if (has_log) (void)gms_scenario_set_log_dt(sc, logdt);
     int rc = file ? gms_scenario_load(sc, file)
                   : gms_scenario_load_string(sc, "rendezvous.sim", gms_builtin_rendezvous, gms_builtin_rendezvous_len);
     gms_diags *d = gms_scenario_diags(sc);
@@ -238,6 +238,11 @@ int main(int argc, char **argv)
     o.tstop = p->tstop;
     o.log_dt = p->log_dt;
     o.print_dt = p->print_dt;
+    /* the step counts the load checked (no second rounding here) */
+    o.use_steps = 1;
+    o.nsteps = p->nsteps;
+    o.log_every = p->log_every;
+    o.print_every = p->print_every;
     o.interrupt = &g_signal;
     o.log = on_log;
     o.log_ctx = &sum;

@@ -11,6 +11,12 @@ typedef struct gms_run_opts {
     double tstop;                /* absolute stop time */
     double log_dt;               /* states.csv interval (0 = every step) */
     double print_dt;             /* print.txt interval (0 = every step) */
+    /* with use_steps, the same as step counts checked by the caller
+     * (gms_params): the run is nsteps steps (>= 0) from TimeIC, samples
+     * every log_every, print blocks every print_every steps (>= 1;
+     * INT64_MAX = never again); tstop, log_dt and print_dt are then unused */
+    int use_steps;
+    int64_t nsteps, log_every, print_every;
     /* set asynchronously (signal handler) to the signal number to stop */
     volatile sig_atomic_t *interrupt;
     /* progress about every 0.25 s of wall time: t, fraction, speed (sim

@@ -450,19 +450,35 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
     c.o = o;
     /* the stop as a step count; a stop that cannot be one is refused
      * before anything is created */
-    double kstop = (o->tstop - sim->t0) / sim->h;
-    if (!(kstop > -0.5)) {
-        snprintf(res->msg, sizeof res->msg, "stop time %.17g is before TimeIC %.17g", o->tstop, sim->t0);
-        return res->status = GMS_EINPUT;
+    int64_t nstop, logk, prtk;
+    if (o->use_steps) {
+        if (o->nsteps < 0 || o->log_every < 1 || o->print_every < 1) {
+            snprintf(res->msg, sizeof res->msg, "bad step counts: %lld steps, log every %lld, print every %lld",
+                     (long long)o->nsteps, (long long)o->log_every, (long long)o->print_every);
+            return res->status = GMS_EINPUT;
+        }
+        nstop = o->nsteps;
+        logk = o->log_every;
+        prtk = o->print_every;
+    } else {
+        double kstop = (o->tstop - sim->t0) / sim->h;
+        if (!(kstop > -0.5)) {
+            snprintf(res->msg, sizeof res->msg, "stop time %.17g is before TimeIC %.17g", o->tstop, sim->t0);
+            return res->status = GMS_EINPUT;
+        }
+        if (!(kstop <= 0x1p53)) {
+            snprintf(res->msg, sizeof res->msg,
+                     "stop time %.17g is %g steps of %g s after TimeIC: more than the 2^53 that can be counted exactly",
+                     o->tstop, kstop, sim->h);
+            return res->status = GMS_EINPUT;
+        }
+        /* at least one step when the duration is positive (language.md) */
+        nstop = (int64_t)llround(kstop);
+        if (nstop == 0 && kstop > 0) nstop = 1;
+        logk = interval_steps(o->log_dt, sim->h);
+        prtk = interval_steps(o->print_dt, sim->h);
     }
-    if (!(kstop < 0x1p62)) {
-        snprintf(res->msg, sizeof res->msg, "stop time %.17g is %g steps of %g s after TimeIC: too many to count",
-                 o->tstop, kstop, sim->h);
-        return res->status = GMS_EINPUT;
-    }
-    int64_t nstop = (int64_t)llround(kstop);
-    int64_t logk = interval_steps(o->log_dt, sim->h);
-    int64_t prtk = interval_steps(o->print_dt, sim->h);
+    /* sim->step counts from TimeIC, so nstop is also the absolute step */
     if (mkdir_p(o->outdir, res->msg, sizeof res->msg)) return res->status = GMS_EIO;
 
     /* every buffer is sized here, from the scenario: nothing in the loop
