@@ -160,7 +160,9 @@ int  gms_body_set_vel(gms_sim *sim, int body, const double v[3]);
 int  gms_body_set_angvel(gms_sim *sim, int body, const double w[3]);
 int  gms_body_set_euler(gms_sim *sim, int body, const gms_euler_seq *seq, const double ang[3]);
 int  gms_body_set_quat_ic(gms_sim *sim, int body, const double q[4]);
-/* switch methods at run time (between steps): no restart, no transient */
+/* switch methods at run time (between steps); a switch into a multistep
+ * method from a lower-order one (or with too short a history) rebuilds that
+ * group's history by the backward start from the current state */
 int  gms_body_set_methods(gms_sim *sim, int body, int tmethod, int wmethod, int qmethod);
 void gms_body_methods(const gms_sim *sim, int body, int *tmethod, int *wmethod, int *qmethod);
 int  gms_body_tframe(const gms_sim *sim, int body);
@@ -207,6 +209,7 @@ int  gms_comp_alloc(gms_sim *sim, int type, const char *name, int frame);
 int  gms_comp_free(gms_sim *sim, int comp);
 /* link comp at the end of the chain whose root is `root`; types must match */
 int  gms_comp_link(gms_sim *sim, int root, int comp);
+/* unlink from its chain; an error if comp is not linked */
 int  gms_comp_unlink(gms_sim *sim, int comp);
 int  gms_comp_type(const gms_sim *sim, int comp);
 const char *gms_comp_name(const gms_sim *sim, int comp);
