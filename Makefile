@@ -40,7 +40,7 @@ $(BUILD)/%.o: %.c $(FLAGS_FILE)
 # public headers declare): its objects are linked into one relocatable
 # object whose other global symbols are made local.  Unit tests of internals
 # link the unhidden archive instead.
-PUBHDR := $(sort $(wildcard include/gms/*.h)) src/models/orbiter.h
+PUBHDR := $(sort $(wildcard include/gms/*.h))
 ILIB   := $(BUILD)/libgms-internal.a
 $(BUILD)/public.syms: $(PUBHDR) tools/public-symbols.sh
 	@mkdir -p $(dir $@)

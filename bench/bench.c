@@ -21,6 +21,7 @@
  *              [--example PATH] [--doc PATH | --no-doc] */
 #include "gms/gms.h"
 #include "gms/init.h"
+#include "gms/models.h"
 #include "gms/run.h"
 #include "internal.h"   /* sizes for the memory-per-body breakdown only */
 #include <dirent.h>
@@ -619,10 +620,17 @@ static const char orbiter_text[] =
     "Fvect \"total body force\" Frame \"orbiter body\"\n"
     "Mvect \"total body moment\" Frame \"orbiter body\"\n";
 
-static gms_scenario *load_text_or_die(const char *name, const char *text, size_t len)
+/* a scenario that knows the built-in model keywords */
+static gms_scenario *new_scenario(void)
 {
     gms_scenario *sc = gms_scenario_new();
-    if (!sc) die("out of memory");
+    if (!sc || gms_models_register_builtin(sc)) die("out of memory");
+    return sc;
+}
+
+static gms_scenario *load_text_or_die(const char *name, const char *text, size_t len)
+{
+    gms_scenario *sc = new_scenario();
     if (gms_scenario_load_string(sc, name, text, len)) {
         gms_diags_render(gms_scenario_diags(sc), stderr);
         die("%s does not load", name);
@@ -797,18 +805,17 @@ static char *strip_models(const char *text, size_t *len)
     return out;
 }
 
-static int models_available(void)
+static int models_available(const gms_scenario *sc)
 {
     for (int i = 0; i < 4; i++)
-        if (!gms_model_table_find(model_kw[i])) return 0;
+        if (!gms_scenario_find_model_class(sc, model_kw[i])) return 0;
     return 1;
 }
 
 static gms_scenario *load_example(int *with_models)
 {
-    gms_scenario *sc = gms_scenario_new();
-    if (!sc) die("out of memory");
-    *with_models = models_available();
+    gms_scenario *sc = new_scenario();
+    *with_models = models_available(sc);
     if (*with_models) {
         if (gms_scenario_load(sc, opt.example)) {
             gms_diags_render(gms_scenario_diags(sc), stderr);

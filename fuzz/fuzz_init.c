@@ -2,6 +2,7 @@
  * through link, on arbitrary bytes.  Any input must end in success or in
  * located errors: never a crash, a hang, a leak or a sanitizer report. */
 #include "gms/init.h"
+#include "gms/models.h"
 #include <stddef.h>
 #include <stdint.h>
 
@@ -10,7 +11,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     gms_scenario *sc = gms_scenario_new();
-    if (!sc) return 0;
+    if (!sc || gms_models_register_builtin(sc)) {
+        gms_scenario_free(sc);
+        return 0;
+    }
     gms_scenario_load_string(sc, "fuzz.sim", (const char *)data, size);
     /* render the diagnostics too: the caret and chain code is input-driven */
     char buf[4096];

@@ -3,12 +3,14 @@
  * gravity parameters, -D precedence, an event that switches methods at an
  * exact step, and a 10^6-body scenario that must still load. */
 #include "gms/init.h"
+#include "gms/models.h"
 #include "t.h"
 #include <stdlib.h>
 
 static gms_scenario *load(const char *text, const char *def)
 {
     gms_scenario *sc = gms_scenario_new();
+    T_OK(gms_models_register_builtin(sc) == 0);
     if (def) gms_scenario_define(sc, def);
     if (gms_scenario_load_string(sc, "test.sim", text, strlen(text))) {
         gms_diags_render(gms_scenario_diags(sc), stderr);
@@ -235,6 +237,7 @@ static void million_bodies(void)
         k += (size_t)snprintf(text + k, cap - k, "Body \"S%d\"\nPos %d, 0, 0\nVel 0, 7500, 0\nTstate \"inertial\" Integ \"RK4\"\n",
                               i, 7000000 + i);
     gms_scenario *sc = gms_scenario_new();
+    T_OK(gms_models_register_builtin(sc) == 0);
     int rc = gms_scenario_load_string(sc, "big.sim", text, k);
     T_CHECK(rc == 0, "%d bodies load", n);
     T_CHECK(gms_body_count(gms_scenario_sim(sc)) == n, "count");

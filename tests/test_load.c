@@ -5,6 +5,7 @@
  * Attach and Set, and run-time faults of events with their time and
  * FILE:LINE.  In-process, except a few through the gms program ($GMS_BIN). */
 #include "gms/init.h"
+#include "gms/models.h"
 #include "t.h"
 #include <stdint.h>
 #include <stdlib.h>
@@ -14,6 +15,7 @@
 static gms_scenario *try_load(const char *text, const char *def)
 {
     gms_scenario *sc = gms_scenario_new();
+    T_OK(gms_models_register_builtin(sc) == 0);
     if (def) gms_scenario_define(sc, def);
     gms_scenario_load_string(sc, "test.sim", text, strlen(text));
     return sc;
@@ -134,6 +136,7 @@ static void grid_counts(void)
 static void cmdline_times(void)
 {
     gms_scenario *sc = gms_scenario_new();
+    T_OK(gms_models_register_builtin(sc) == 0);
     T_OK(gms_scenario_set_duration(sc, INFINITY) < 0);
     T_OK(gms_scenario_set_duration(sc, -1) < 0);
     T_OK(gms_scenario_set_log_dt(sc, NAN) < 0);
@@ -143,12 +146,14 @@ static void cmdline_times(void)
     gms_scenario_free(sc);
 
     sc = gms_scenario_new();
+    T_OK(gms_models_register_builtin(sc) == 0);
     T_OK(gms_scenario_set_duration(sc, 1e300) == 0);
     T_OK(gms_scenario_load_string(sc, "test.sim", ORBIT, strlen(ORBIT)) < 0);
     T_OK(find_diag(sc, GMS_DIAG_ERROR, "--duration = 1", NULL));
     gms_scenario_free(sc);
 
     sc = gms_scenario_new();
+    T_OK(gms_models_register_builtin(sc) == 0);
     T_OK(gms_scenario_set_log_dt(sc, 1e300) == 0);
     T_OK(gms_scenario_set_duration(sc, 50) == 0);
     T_OK(gms_scenario_load_string(sc, "test.sim", ORBIT, strlen(ORBIT)) == 0);
@@ -221,6 +226,7 @@ static void integration_error_warning(void)
     char path[1024];
     snprintf(path, sizeof path, "%s/examples/rendezvous.sim", root ? root : ".");
     sc = gms_scenario_new();
+    T_OK(gms_models_register_builtin(sc) == 0);
     T_CHECK(gms_scenario_load(sc, path) == 0 && gms_diags_warnings(gms_scenario_diags(sc)) == 0, "section 8");
     gms_scenario_free(sc);
 }
@@ -301,6 +307,7 @@ static void attach_capture(void)
     gms_scenario_free(sc);
     /* both bounds raised: it docks */
     sc = gms_scenario_new();
+    T_OK(gms_models_register_builtin(sc) == 0);
     gms_scenario_define(sc, "AttachMaxDistance=2e7");
     gms_scenario_define(sc, "AttachMaxRate=2e4");
     T_OK(gms_scenario_load_string(sc, "test.sim", far, strlen(far)) == 0);

@@ -7,7 +7,7 @@
  * lines) holding attitude for 600 s. */
 #include "gms/gms.h"
 #include "gms/init.h"
-#include "models/orbiter.h"
+#include "gms/models.h"
 #include "t.h"
 
 #include <stdlib.h>
@@ -49,6 +49,7 @@ static gms_scenario *orbiter(const char *extra, int gravity)
              "OrbDAP \"Shuttle DAP\" Vehicle \"Shuttle\" OrbRCS \"Shuttle RCS\"\n",
              extra ? extra : "", gravity ? "" : "Gravity Off\n");
     gms_scenario *sc = gms_scenario_new();
+    T_OK(gms_models_register_builtin(sc) == 0);
     if (gms_scenario_load_string(sc, "orbiter.sim", text, strlen(text))) {
         gms_diags_render(gms_scenario_diags(sc), stderr);
         gms_scenario_free(sc);
@@ -389,6 +390,7 @@ static void test_errors(void)
         /* append after the standard models */
         snprintf(text, sizeof text, "%s", cases[k][0]);
         gms_scenario *sc = gms_scenario_new();
+        T_OK(gms_models_register_builtin(sc) == 0);
         char full[16384];
         const char *base =
             "#define TimeIC 0\nGravity Off\nFrame \"b\"\nFrame \"s\"\nTransform \"x\" To \"b\" From \"s\"\n"
@@ -440,6 +442,7 @@ static void test_section8(void)
         char *full = malloc(len + 256);
         snprintf(full, len + 256, "%s%s", text, ev);
         gms_scenario *sc = gms_scenario_new();
+        T_OK(gms_models_register_builtin(sc) == 0);
         int rc = gms_scenario_load_string(sc, "rendezvous-no-radar.sim", full, strlen(full));
         if (rc) gms_diags_render(gms_scenario_diags(sc), stderr);
         T_CHECK(rc == 0, "load the section-8 copy");
@@ -468,10 +471,11 @@ static void test_section8(void)
         gms_scenario_free(sc);
     }
     free(text);
-    /* the file exactly as printed, once Radar and OrbGuid are in the table */
-    if (gms_model_table_find("Radar") && gms_model_table_find("OrbGuid")) {
+    /* the file exactly as printed */
+    {
         text = section8(1, &len);
         gms_scenario *sc = gms_scenario_new();
+        T_OK(gms_models_register_builtin(sc) == 0);
         int rc = gms_scenario_load_string(sc, "examples/rendezvous.sim", text, len);
         if (rc) gms_diags_render(gms_scenario_diags(sc), stderr);
         T_CHECK(rc == 0, "examples/rendezvous.sim loads");
@@ -484,8 +488,6 @@ static void test_section8(void)
         }
         gms_scenario_free(sc);
         free(text);
-    } else {
-        printf("examples/rendezvous.sim as printed: skipped (Radar/OrbGuid not in the model table yet)\n");
     }
 }
 

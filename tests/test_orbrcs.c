@@ -8,7 +8,7 @@
  * errors. */
 #include "gms/gms.h"
 #include "gms/init.h"
-#include "models/orbiter.h"
+#include "gms/models.h"
 #include "t.h"
 
 #include <stdlib.h>
@@ -64,6 +64,7 @@ static gms_scenario *vehicle(const char *tm, const char *wm, const char *qm, dou
              "OrbRCS \"Shuttle RCS\" Vehicle \"Shuttle\"\n",
              h, extra ? extra : "", tm, wm, qm);
     gms_scenario *sc = gms_scenario_new();
+    T_OK(gms_models_register_builtin(sc) == 0);
     if (gms_scenario_load_string(sc, "vehicle.sim", text, strlen(text))) {
         gms_diags_render(gms_scenario_diags(sc), stderr);
         gms_scenario_free(sc);
@@ -303,6 +304,7 @@ static void test_si(void)
         "Mprop \"m\" Frame \"b\"\nMass 100000., CG 28.188, 0., 9.632, \"s\"\nInertia 1.36e6, 1.0e7, 1.05e7, 0,0,0\n"
         "Fvect \"F\" Frame \"b\"\nOrbRCS \"R\" Vehicle \"V\"\n";
     gms_scenario *sc = gms_scenario_new();
+    T_OK(gms_models_register_builtin(sc) == 0);
     int rc = gms_scenario_load_string(sc, "si.sim", text, strlen(text));
     if (rc) gms_diags_render(gms_scenario_diags(sc), stderr);
     T_CHECK(rc == 0, "SI load");
@@ -346,6 +348,7 @@ static void test_errors(void)
         char text[2048];
         snprintf(text, sizeof text, "%s%s", base, cases[k][0]);
         gms_scenario *sc = gms_scenario_new();
+        T_OK(gms_models_register_builtin(sc) == 0);
         int rc = gms_scenario_load_string(sc, "err.sim", text, strlen(text));
         char msg[2048];
         gms_diags_render_str(gms_scenario_diags(sc), msg, sizeof msg);

@@ -6,7 +6,7 @@
  * other runs, spread as documented) and configuration errors. */
 #include "gms/gms.h"
 #include "gms/init.h"
-#include "models/orbiter.h"
+#include "gms/models.h"
 #include "t.h"
 #include <stdlib.h>
 
@@ -36,6 +36,7 @@ static gms_scenario *load(const char *mount, const char *vel, const char *w, con
     char text[4096];
     snprintf(text, sizeof text, base, mount, vel, w, eul, tpos, tvel);
     gms_scenario *sc = gms_scenario_new();
+    T_OK(gms_models_register_builtin(sc) == 0);
     for (int i = 0; i < ndef; i++) gms_scenario_define(sc, defs[i]);
     int rc = gms_scenario_load_string(sc, "radar.sim", text, strlen(text));
     if (err && nerr) {
@@ -340,6 +341,7 @@ static void test_errors(void)
         snprintf(text, sizeof text, base, mount_ident, "0,0,0", "0,0,0", "0,0,0", c[i].tpos, "0,0,0");
         strcat(text, c[i].extra);
         gms_scenario *sc = gms_scenario_new();
+        T_OK(gms_models_register_builtin(sc) == 0);
         gms_scenario_define(sc, defs[0]);
         int rc = gms_scenario_load_string(sc, "radar.sim", text, strlen(text));
         gms_diags_render_str(gms_scenario_diags(sc), err, sizeof err);

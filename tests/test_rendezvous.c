@@ -8,7 +8,7 @@
  * Run from the repository root. */
 #include "gms/gms.h"
 #include "gms/init.h"
-#include "models/orbiter.h"
+#include "gms/models.h"
 #include "t.h"
 #include <stdlib.h>
 #include <time.h>
@@ -75,6 +75,7 @@ static char *subst(const char *s, const char *a, const char *b)
 static gms_scenario *load(const char *path, const char *text, const char *const *defs, int ndef)
 {
     gms_scenario *sc = gms_scenario_new();
+    T_OK(gms_models_register_builtin(sc) == 0);
     for (int i = 0; i < ndef; i++) gms_scenario_define(sc, defs[i]);
     int rc = text ? gms_scenario_load_string(sc, path, text, strlen(text)) : gms_scenario_load(sc, path);
     if (rc) {
@@ -403,6 +404,7 @@ static void test_errors(void)
             continue;
         }
         gms_scenario *sc = gms_scenario_new();
+        T_OK(gms_models_register_builtin(sc) == 0);
         int rc = gms_scenario_load_string(sc, "bad.sim", t, strlen(t));
         char msg[4096] = "";
         gms_diags_render_str(gms_scenario_diags(sc), msg, sizeof msg);

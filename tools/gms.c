@@ -8,6 +8,7 @@
 #include "gms/gms.h"
 #include "gms/init.h"
 #include "gms/io.h"
+#include "gms/models.h"
 #include "gms/run.h"
 #include <errno.h>
 #include <math.h>
@@ -131,8 +132,10 @@ int main(int argc, char **argv)
         fprintf(stderr, "gms: error: unknown command \"%s\" (run, check, plot, --help)\n", cmd);
         return 1;
     }
+    /* the program gives its scenarios the built-in model keywords */
     gms_scenario *sc = gms_scenario_new();
-    if (!sc) {
+    if (!sc || gms_models_register_builtin(sc)) {
+        gms_scenario_free(sc);
         fprintf(stderr, "gms: error: out of memory\n");
         return 1;
     }

@@ -35,6 +35,13 @@ enum gms_units { GMS_UNITS_ENGLISH = 0, GMS_UNITS_SI = 1 };
 gms_sim    *gms_sim_create(void);
 void        gms_sim_destroy(gms_sim *sim);
 const char *gms_sim_error(const gms_sim *sim);
+/* Record an error for a hook the executive calls (an event condition, a
+ * log function) whose failure the executive then reports; returns status */
+int         gms_sim_set_error(gms_sim *sim, int status, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
 /* Bounds on the number of bodies and of frames (default 2^24 each): going
  * past one is an error, not an exhausted machine */
 #define GMS_DEFAULT_MAX_OBJECTS (1 << 24)
@@ -228,6 +235,7 @@ double *gms_comp_point(gms_sim *sim, int comp);
 
 /* ------------------------------------------------------------- gravity */
 /* default Earth field; degree 0 = point mass, 2 = J2, up to 8 zonal */
+#define GMS_GRAVITY_MAX_DEGREE 8
 int  gms_gravity_set(gms_sim *sim, int on, int degree, double mu, double radius);
 int  gms_gravity_set_zonal(gms_sim *sim, int n, double Jn);
 void gms_gravity_get(const gms_sim *sim, int *on, int *degree, double *mu, double *radius);
@@ -278,9 +286,9 @@ typedef struct gms_model_class {
     const char *const *params;
 } gms_model_class;
 
-/* the built-in model table */
-const gms_model_class *gms_model_table_find(const char *keyword);
-const gms_model_class *gms_model_table_get(int i);   /* NULL past the end */
+/* Model classes reach a scenario's keywords through the initialization
+ * processor's registry (gms_scenario_register_model, gms/init.h); the
+ * engine names none. */
 
 int   gms_model_create(gms_sim *sim, const gms_model_class *cls, const char *name);
 int   gms_model_find(const gms_sim *sim, const char *name);

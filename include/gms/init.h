@@ -1,5 +1,5 @@
 /* gms initialization processor (paper, section 7): a scenario file read
- * through the preprocessor, the executive commands, the model table and
+ * through the preprocessor, the executive commands, the model registry and
  * the syntax scanner, then linked into a gms_sim ready to run. */
 #ifndef GMS_INIT_H
 #define GMS_INIT_H
@@ -30,6 +30,19 @@ typedef struct gms_params {
 
 gms_scenario *gms_scenario_new(void);
 void gms_scenario_free(gms_scenario *sc);
+/* The model registry: scenario keywords of level 3 (application commands)
+ * -> model classes.  A new scenario knows none; a program registers the
+ * built-in classes (gms_models_register_builtin, gms/models.h) and its own,
+ * before loading.  Refused with GMS_EINPUT: a NULL class, a keyword that is
+ * not an identifier of at most 63 characters, one already registered or one
+ * that is an executive command (both case-insensitive), or registering
+ * after a load; GMS_ENOMEM when out of memory.  0 on success. */
+int  gms_scenario_register_model(gms_scenario *sc, const gms_model_class *cls);
+/* the registered classes, in registration order (NULL past the end); and
+ * the class registered for a keyword (case-insensitive), or NULL */
+int  gms_scenario_model_class_count(const gms_scenario *sc);
+const gms_model_class *gms_scenario_model_class(const gms_scenario *sc, int i);
+const gms_model_class *gms_scenario_find_model_class(const gms_scenario *sc, const char *keyword);
 /* -D NAME[=VALUE], before loading; 0 or -1 (error recorded) */
 int  gms_scenario_define(gms_scenario *sc, const char *arg);
 /* Read and link a scenario from a file or from memory.  0 = ready to run;

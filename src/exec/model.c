@@ -1,39 +1,14 @@
-/* Math models: instances, the model table, the executive's calls, and the
- * seeded random streams models draw from (paper, section 2). */
+/* Math models: instances, the executive's calls, and the seeded random
+ * streams models draw from (paper, section 2).  No model class is named
+ * here: scenario keywords reach classes through the initialization
+ * processor's registry. */
 #include "internal.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <strings.h>
 
-/* The model table: keyword -> class.  Adding a model = one source file in
- * src/models/ and one line here. */
-#include "models/orbiter.h"
-
-extern const gms_model_class gms_model_thruster;
-
-static const gms_model_class *const model_table[] = {
-    /* one line per model class */
-    &gms_model_thruster,
-    &gms_model_orbrcs,
-    &gms_model_orbdap,
-    &gms_model_radar,
-    &gms_model_orbguid,
-    NULL,
-};
-
-const gms_model_class *gms_model_table_get(int i)
-{
-    if (i < 0 || i >= (int)(sizeof model_table / sizeof model_table[0])) return NULL;
-    return model_table[i];
-}
-
-const gms_model_class *gms_model_table_find(const char *kw)
-{
-    for (int i = 0; model_table[i]; i++)
-        if (strcasecmp(model_table[i]->keyword, kw) == 0) return model_table[i];
-    return NULL;
-}
+/* the public bound is the engine's */
+_Static_assert(GMS_GRAVITY_MAX_DEGREE == GMS_ZONAL_MAX, "gravity degree bounds differ");
 
 /* splitmix64 to seed, xoshiro256** to draw: small, fast, reproducible */
 static uint64_t splitmix(uint64_t *x)
@@ -159,6 +134,15 @@ int gms_model_error(gms_model *m, int status, const char *fmt, ...)
     if (status == GMS_ERUN)
         return gms_err_(m->sim, status, "t=%.17g: model \"%s\": %s", gms_sim_time(m->sim), gms_model_name(m), msg);
     return gms_err_(m->sim, status, "model \"%s\": %s", gms_model_name(m), msg);
+}
+
+int gms_sim_set_error(gms_sim *sim, int status, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    gms_verr_(sim, status, fmt, ap);
+    va_end(ap);
+    return status;
 }
 
 int gms_model_error_at(gms_model *m, int status, gms_loc loc, const char *fmt, ...)

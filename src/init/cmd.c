@@ -8,7 +8,6 @@
  * defined, and every unresolved name is reported where it was written. */
 #include "gms/init.h"
 #include "init/pp.h"
-#include "internal.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -113,7 +112,10 @@ struct gms_scenario {
     double stop_val;
     gms_params par;
     const char *path;
-    int linked;
+    int linked, loaded;
+    /* the model registry: level-3 keywords, in registration order */
+    const gms_model_class **cls;
+    int ncls, clscap;
 };
 
 static char *dup_str(const char *s)
@@ -189,6 +191,7 @@ void gms_scenario_free(gms_scenario *sc)
     free(sc->cell);
     free(sc->m);
     free(sc->frame_loc);
+    free(sc->cls);
     gms_sim_destroy(sc->sim);
     gms_pp_free(sc->pp);
     gms_diags_free(sc->d);
@@ -243,9 +246,24 @@ int gms_scenario_set_log_dt(gms_scenario *sc, double dt)
 }
 
 /* ------------------------------------------------------------ helpers */
+/* Grow an array to hold `need` elements, doubling its capacity; NULL on
+ * failure with the old block intact, new elements zeroed. */
+static void *grow(void *p, int *cap, int need, size_t elem)
+{
+    if (need <= *cap) return p;
+    size_t nc = *cap ? (size_t)*cap : 8;
+    while (nc < (size_t)need) nc *= 2;
+    if (nc > (size_t)0x7fffffff / 2 || nc * elem / elem != nc) return NULL;
+    void *q = realloc(p, nc * elem);
+    if (!q) return NULL;
+    memset((char *)q + (size_t)*cap * elem, 0, (nc - (size_t)*cap) * elem);
+    *cap = (int)nc;
+    return q;
+}
+
 #define GROW(arr, n, cap)                                                             \
     (((n) < (cap)) ? 0                                                                \
-                   : ((tmp_ = gms_grow_((arr), &(cap), (n) + 1, sizeof *(arr))) ? ((arr) = tmp_, 0) : -1))
+                   : ((tmp_ = grow((arr), &(cap), (n) + 1, sizeof *(arr))) ? ((arr) = tmp_, 0) : -1))
 
 static int oom(gms_scan *s) { return gms_scan_error(s, "out of memory"); }
 
@@ -610,8 +628,8 @@ static int cmd_gravity(gms_scenario *sc, gms_scan *s)
             double d;
             gms_loc loc = gms_scan_loc(s);
             if (want_numbers(s, &d, 1, "Degree") < 0) return -1;
-            if (d != floor(d) || d < 0 || d > GMS_ZONAL_MAX)
-                return gms_scan_error_at(s, loc, "gravity degree must be an integer 0..%d", GMS_ZONAL_MAX);
+            if (d != floor(d) || d < 0 || d > GMS_GRAVITY_MAX_DEGREE)
+                return gms_scan_error_at(s, loc, "gravity degree must be an integer 0..%d", GMS_GRAVITY_MAX_DEGREE);
             sc->grav_deg = (int)d;
             sc->grav_has_deg = 1;
         } else if (gms_scan_keyword(s, "GM")) {
@@ -720,6 +738,44 @@ static const char *const exec_kw[] = {"Frame", "Transform", "Construct", "Body",
                                       "Inertia", "Fvect", "Mvect", "Units", "Gravity", "At", "After", "When"};
 #define NEXEC ((int)(sizeof exec_kw / sizeof exec_kw[0]))
 
+/* ------------------------------------------------------------ registry */
+static int is_keyword(const char *kw)
+{
+    size_t n = 0;
+    for (; kw[n]; n++) {
+        int c = (unsigned char)kw[n];
+        int alpha = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_';
+        if (!alpha && !(n > 0 && c >= '0' && c <= '9')) return 0;
+    }
+    return n > 0 && n < 64;   /* dispatch reads keywords into 64 bytes */
+}
+
+int gms_scenario_register_model(gms_scenario *sc, const gms_model_class *cls)
+{
+    if (!sc || !cls || !cls->keyword || !is_keyword(cls->keyword) || sc->loaded) return GMS_EINPUT;
+    for (int i = 0; i < NEXEC; i++)
+        if (!strcasecmp(cls->keyword, exec_kw[i])) return GMS_EINPUT;
+    if (gms_scenario_find_model_class(sc, cls->keyword)) return GMS_EINPUT;
+    void *tmp_;
+    if (GROW(sc->cls, sc->ncls, sc->clscap)) return GMS_ENOMEM;
+    sc->cls[sc->ncls++] = cls;
+    return 0;
+}
+
+int gms_scenario_model_class_count(const gms_scenario *sc) { return sc->ncls; }
+
+const gms_model_class *gms_scenario_model_class(const gms_scenario *sc, int i)
+{
+    return i >= 0 && i < sc->ncls ? sc->cls[i] : NULL;
+}
+
+const gms_model_class *gms_scenario_find_model_class(const gms_scenario *sc, const char *keyword)
+{
+    for (int i = 0; i < sc->ncls; i++)
+        if (!strcasecmp(sc->cls[i]->keyword, keyword)) return sc->cls[i];
+    return NULL;
+}
+
 static int cmd_model(gms_scenario *sc, gms_scan *s, const gms_model_class *cls)
 {
     void *tmp_;
@@ -799,22 +855,23 @@ static int dispatch(gms_scenario *sc, gms_scan *s)
     case 20: rc = cmd_event(sc, s, GMS_EVENT_AT, 1); break;
     case 21: rc = cmd_event(sc, s, GMS_EVENT_WHEN, 0); break;
     default: {
-        /* level 3: the model table */
-        const gms_model_class *cls = gms_model_table_find(kw);
+        /* level 3: the model registry */
+        const gms_model_class *cls = gms_scenario_find_model_class(sc, kw);
         if (cls) {
             rc = cmd_model(sc, s, cls);
             break;
         }
-        const char *cands[NEXEC + 64];
-        int n = 0;
-        for (int i = 0; i < NEXEC; i++) cands[n++] = exec_kw[i];
-        for (int i = 0; gms_model_table_get(i) && n < NEXEC + 64; i++) cands[n++] = gms_model_table_get(i)->keyword;
-        const char *near = gms_diag_nearest(kw, cands, n);
-        static const char *const later[] = {"OrbRCS", "Radar", "OrbDAP", "OrbGuid"};
-        for (int i = 0; i < 4; i++)
-            if (!strcasecmp(kw, later[i]))
-                return gms_scan_error_at(s, loc, "unknown command \"%s\": no model with this keyword is in the model "
-                                         "table of this build", kw);
+        /* the hint is the nearest of every keyword this scenario knows */
+        const char **cands = malloc((size_t)(NEXEC + sc->ncls) * sizeof *cands);
+        const char *near = NULL;
+        if (cands) {
+            for (int i = 0; i < NEXEC; i++) cands[i] = exec_kw[i];
+            for (int i = 0; i < sc->ncls; i++) cands[NEXEC + i] = sc->cls[i]->keyword;
+            near = gms_diag_nearest(kw, cands, NEXEC + sc->ncls);
+            free(cands);
+        }
+        if (!near && !sc->ncls)
+            return gms_scan_error_at(s, loc, "unknown command \"%s\" (no model class is registered)", kw);
         return gms_scan_error_at(s, loc, "unknown command \"%s\"%s%s%s", kw, near ? "; did you mean \"" : "",
                                  near ? near : "", near ? "\"?" : "");
     }
@@ -894,7 +951,7 @@ static int cond_cb(void *ctx)
     const char *msg;
     if (gms_expr_eval_checked(e->cond, &v, &loc, &msg)) {
         /* the executive reports the time and the event; say what and where */
-        gms_err_(sc->sim, GMS_ERUN, "%s (at %s:%d:%d)", msg && *msg ? msg : "invalid value",
+        gms_sim_set_error(sc->sim, GMS_ERUN, "%s (at %s:%d:%d)", msg && *msg ? msg : "invalid value",
                  gms_diags_file_name(sc->d, loc.file), loc.line, loc.col);
         return -1;
     }
@@ -1236,9 +1293,9 @@ static int link_all(gms_scenario *sc)
         gms_gravity_get(sim, &on, &deg, &mu, &re);
         /* range-checked before any conversion, errors at the definitions */
         if (num_param(sc, "GravityDegree", &v)) {
-            if (v >= 0 && v < GMS_ZONAL_MAX + 1) deg = (int)v;
+            if (v >= 0 && v < GMS_GRAVITY_MAX_DEGREE + 1) deg = (int)v;
             else gms_diag_error_at(sc->d, sym_loc(sc, "GravityDegree"), "GravityDegree must be 0..%d (got %g)",
-                                   GMS_ZONAL_MAX, v);
+                                   GMS_GRAVITY_MAX_DEGREE, v);
         }
         if (num_param(sc, "GravityGM", &v)) {
             if (v > 0) mu = v;
@@ -1428,7 +1485,7 @@ static int link_all(gms_scenario *sc)
         for (const char *q = strchr(msg, '"'); q && !loc.file;) {
             const char *e = strchr(q + 1, '"');
             if (!e) break;
-            char name[GMS_NAME_MAX];
+            char name[256];
             size_t n = (size_t)(e - q - 1);
             if (n < sizeof name) {
                 memcpy(name, q + 1, n);
@@ -1485,6 +1542,7 @@ static int finish(gms_scenario *sc)
 int gms_scenario_load(gms_scenario *sc, const char *path)
 {
     sc->path = path;
+    sc->loaded = 1;
     if (load(sc)) return -1;
     if (gms_pp_open_file(sc->pp, path)) return -1;
     return finish(sc);
@@ -1493,6 +1551,7 @@ int gms_scenario_load(gms_scenario *sc, const char *path)
 int gms_scenario_load_string(gms_scenario *sc, const char *name, const char *text, size_t len)
 {
     sc->path = name;
+    sc->loaded = 1;
     if (load(sc)) return -1;
     if (gms_pp_open_string(sc->pp, name, text, len)) return -1;
     return finish(sc);

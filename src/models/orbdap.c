@@ -81,7 +81,7 @@
  * Outputs: att_err_x/y/z (deg), rate_err_x/y/z (deg/s), deadband (deg),
  * rate_limit (deg/s), mode, jets_cmd (jets commanded on). */
 #include "gms/gms.h"
-#include "models/orbiter.h"
+#include "gms/models.h"
 #include <math.h>
 #include <string.h>
 

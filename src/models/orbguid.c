@@ -90,7 +90,7 @@
  * Outputs: range, range_rate (estimated, port to docking point), phase,
  * lateral, closing (estimated), dv, propellant, docked, contact_time,
  * contact_closing, contact_lateral (0 until contact). */
-#include "models/orbiter.h"
+#include "gms/models.h"
 #include <math.h>
 #include <string.h>
 

@@ -41,7 +41,7 @@
  * angular_x/y/z (accumulated, vehicle body axes, about the CG).
  * Update cost: only jets with pending or current thrust are visited. */
 #include "gms/gms.h"
-#include "models/orbiter.h"
+#include "gms/models.h"
 #include <math.h>
 #include <stdint.h>
 #include <string.h>

@@ -37,7 +37,7 @@
  * RadarHalfAngle 80 deg (1.396 rad): the Ku antenna is gimballed, and the
  * section-8 radar sits 14 ft from the docking port, ~70 deg off the
  * boresight from the target at contact. */
-#include "models/orbiter.h"
+#include "gms/models.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>

@@ -10,7 +10,7 @@
  * Outputs: on, impulse (force unit * s).
  *
  * It is also the worked example of docs/models.md. */
-#include "gms/gms.h"
+#include "gms/models.h"
 #include "gms/scan.h"
 #include <math.h>
 #include <stdio.h>

@@ -1,17 +1,32 @@
-/* Interfaces between the section-8 orbiter models.  The executive never
- * sees these (paper, section 2: "Additional functions may be provided for
- * interaction between models. However, these operations are not visible at
- * the executive level"); models find each other by instance name at link
- * time and then call these functions.  All lengths are in the scenario's
- * length unit (ft for English, m for SI), forces in its force unit. */
-#ifndef GMS_MODELS_ORBITER_H
-#define GMS_MODELS_ORBITER_H
+/* The built-in model classes (thruster, and the section-8 orbiter models:
+ * OrbRCS, Radar, OrbDAP, OrbGuid) and the interfaces between them.
+ *
+ * The engine names no model: a scenario keyword reaches a model class only
+ * through the registry of the initialization processor
+ * (gms_scenario_register_model, gms/init.h).  A program registers the
+ * built-in classes with one call, and its own classes beside them.
+ *
+ * The executive never sees the functions below (paper, section 2:
+ * "Additional functions may be provided for interaction between models.
+ * However, these operations are not visible at the executive level"); they
+ * carry commands between models (guidance -> DAP -> RCS).  Data flows
+ * through named outputs (gms_model_class.outputs) resolved at link.  All
+ * lengths are in the scenario's length unit (ft for English, m for SI),
+ * forces in its force unit. */
+#ifndef GMS_MODELS_H
+#define GMS_MODELS_H
 #include "gms/gms.h"
+#include "gms/init.h"
 
+extern const gms_model_class gms_model_thruster;
 extern const gms_model_class gms_model_orbrcs;
 extern const gms_model_class gms_model_radar;
 extern const gms_model_class gms_model_orbdap;
 extern const gms_model_class gms_model_orbguid;
+
+/* Register every built-in model class with sc, in the order above; 0, or
+ * the first refusal of gms_scenario_register_model. */
+int gms_models_register_builtin(gms_scenario *sc);
 
 /* ------------------------------------------------------------- OrbRCS */
 #define GMS_RCS_MAXJET 44
@@ -86,4 +101,4 @@ int gms_orbdap_mode(gms_model *dap);
  * returns the set size or <0. */
 int gms_orbdap_jet_set(gms_model *dap, int kind, int dir, int *jets, int max, double acc[3], double lin[3]);
 
-#endif
+#endif /* GMS_MODELS_H */
