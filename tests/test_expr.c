@@ -1,6 +1,6 @@
 /* Expressions: precedence, functions, macro operands, errors with their
  * locations, compiled run-time expressions with named quantities. */
-#include "init/pp.h"
+#include "gms/pp.h"
 #include "t.h"
 #include <stdlib.h>
 

@@ -1,7 +1,7 @@
 /* Preprocessor, lexer and diagnostics: every directive, command-line
  * precedence, includes and cycles, the section-8 example, error locations
  * and rendering, and the bounds. */
-#include "init/pp.h"
+#include "gms/pp.h"
 #include "t.h"
 #include <signal.h>
 #include <stdlib.h>

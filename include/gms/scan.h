@@ -122,6 +122,12 @@ size_t gms_diags_render_str(gms_diags *d, char *buf, size_t n);
 /* nearest of cands[0..n) to name (edit distance, case-insensitive), or NULL
  * when none is close enough to be a plausible misspelling */
 const char *gms_diag_nearest(const char *name, const char *const *cands, int n);
+/* the same, one candidate at a time (for names not kept in an array):
+ * gms_nearest nr; gms_nearest_init(&nr, name); gms_nearest_add(&nr, c)...;
+ * then nr.best is the hint or NULL */
+typedef struct gms_nearest { const char *name; const char *best; int bestd; } gms_nearest;
+void gms_nearest_init(gms_nearest *nr, const char *name);
+void gms_nearest_add(gms_nearest *nr, const char *cand);
 
 /* ---- compiled expressions (run-time conditions) ------------------------ */
 /* A named quantity in an expression: "Shuttle Radar".range (quoted = 1,

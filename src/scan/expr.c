@@ -10,7 +10,7 @@
  * At an operator position a region starting with '+' or '-' that is a
  * complete expression also binds as an operand, so it ends the expression
  * before it ("#define N -1" then "2 N" is two numbers, 2 and -1). */
-#include "init/pp_impl.h"
+#include "pp_impl.h"
 #include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>

@@ -4,7 +4,7 @@
  * replacements bracketed by PP_MBEGIN / PP_MEND marker tokens so that the
  * expression parser can bind a replacement as one operand and diagnostics
  * can name the expansion chain. */
-#include "init/pp_impl.h"
+#include "pp_impl.h"
 #include <errno.h>
 #include <fcntl.h>
 #include <stdint.h>

@@ -1,7 +1,7 @@
 /* Lexer: one logical line at a time (language.md, "Lexical rules").
  * ';' starts a comment (not inside a string); after the comment is removed
  * a trailing '\' joins the next physical line; '#' first is a directive. */
-#include "init/pp_impl.h"
+#include "pp_impl.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>

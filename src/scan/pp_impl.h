@@ -1,8 +1,8 @@
-/* Internals shared by the front-end files (diag.c lex.c pp.c scan.c expr.c).
+/* Internals shared by the front-end files of src/scan (diag.c lex.c pp.c scan.c expr.c).
  * Not for the executive: it uses pp.h and gms/scan.h. */
-#ifndef GMS_INIT_PP_IMPL_H
-#define GMS_INIT_PP_IMPL_H
-#include "init/pp.h"
+#ifndef GMS_SCAN_PP_IMPL_H
+#define GMS_SCAN_PP_IMPL_H
+#include "gms/pp.h"
 #include <stdarg.h>
 #include <sys/types.h>
 
@@ -80,10 +80,7 @@ int gms_diags_chain(gms_diags *d, int kind, gms_loc at, const char *name,
 void gms_diags_oom(gms_diags *d);
 void gms_diag_vadd(gms_diags *d, int sev, gms_loc loc, const char *fmt, va_list ap);
 
-/* edit-distance hint search */
-typedef struct gms_nearest { const char *name; const char *best; int bestd; } gms_nearest;
-void gms_nearest_init(gms_nearest *nr, const char *name);
-void gms_nearest_add(gms_nearest *nr, const char *cand);
+/* ASCII case-insensitive comparison (no locale) */
 int  gms_ascii_casecmp(const char *a, const char *b);
 
 /* ---- the scanner cursor ---- */

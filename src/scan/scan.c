@@ -1,7 +1,7 @@
 /* The syntax scanner (paper, section 7, level 4): a cursor over one logical
  * command line.  Macro marker tokens are invisible here; only the
  * expression parser (expr.c) gives them meaning. */
-#include "init/pp_impl.h"
+#include "pp_impl.h"
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
