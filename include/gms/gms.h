@@ -284,6 +284,11 @@ typedef struct gms_model_class {
     /* the keys command() accepts, NULL-terminated, so `Set` is checked at
      * load; NULL = not declared (checked only when the event fires) */
     const char *const *params;
+    /* Frame: the frame the model's vector and angle outputs are expressed
+     * in (a sensor's measurement frame), -1 if none; may be NULL.  Other
+     * models call it at their link, which may come before this model's own
+     * link (declaration order): resolve the frame then if need be. */
+    int (*frame)(gms_model *m);
 } gms_model_class;
 
 /* Model classes reach a scenario's keywords through the initialization

@@ -61,6 +61,11 @@ double gms_orbrcs_propellant(gms_model *rcs);
 void   gms_orbrcs_impulse(gms_model *rcs, double impulse[3], double angular[3]);
 
 /* ------------------------------------------------------------- Radar */
+/* Radar's named outputs, in this order: range, range_rate, az, el, az_rate,
+ * el_rate (the latest valid sample, held) and valid (1 if the latest sample
+ * was valid); class frame() = gms_radar_frame.  A consumer such as OrbGuid
+ * wires to these names at link, so any model providing them can stand in
+ * for a Radar (docs/models.md). */
 typedef struct gms_radar_meas {
     double t;               /* time of the measurement */
     int valid;              /* target within range limits and field of view */
@@ -94,6 +99,9 @@ int gms_orbdap_translate(gms_model *dap, const int cmd[3], double duration);
 int gms_orbdap_errors(gms_model *dap, double att_err[3], double rate_err[3], double *deadband, double *rate_limit);
 /* the current mode (enum gms_dap_mode), -1 if dap is not an OrbDAP */
 int gms_orbdap_mode(gms_model *dap);
+/* the OrbRCS the DAP commands (resolved at its link), NULL if dap is not an
+ * OrbDAP or is not linked yet */
+gms_model *gms_orbdap_rcs(gms_model *dap);
 /* A jet set chosen by the DAP: kind 0 vernier rotation, 1 primary rotation,
  * 2 primary translation; dir = 2*axis + (negative ? 1 : 0), axis 0..2 =
  * roll/pitch/yaw or X/Y/Z.  Copies up to max jet indices, the set's

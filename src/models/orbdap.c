@@ -738,6 +738,12 @@ int gms_orbdap_mode(gms_model *dap)
     return d ? d->mode : -1;
 }
 
+gms_model *gms_orbdap_rcs(gms_model *dap)
+{
+    orbdap *d = data_of(dap);
+    return d ? d->rcs : NULL;
+}
+
 int gms_orbdap_jet_set(gms_model *dap, int kind, int dir, int *jets, int max, double acc[3], double lin[3])
 {
     orbdap *d = data_of(dap);

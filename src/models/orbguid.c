@@ -1,5 +1,5 @@
 /* OrbGuid "name" Vehicle "body" Target "body"
- * OrbGuid OrbDAP "dap" Radar "radar" [OrbRCS "rcs"]           (controller)
+ * OrbGuid OrbDAP "dap" Radar "sensor" [OrbRCS "rcs"]          (controller)
  *
  * Proximity-operations guidance and the docking mechanism (models.md).
  * Defaults below are in L = 1 ft (0.3048 m when the scenario is SI); every
@@ -87,6 +87,17 @@
  * and nothing is attached.  Logged at contact: time, closing rate, lateral
  * error, delta-v (sum over steps of |RCS impulse| / mass) and propellant.
  *
+ * Inputs, wired by name at link (docs/models.md).  `Radar` names any model
+ * whose named outputs include range, range_rate, az, el, az_rate, el_rate
+ * and valid (as a Radar's: the latest valid sample, held, and whether the
+ * latest sample was valid), whose class frame() gives the frame the angles
+ * are in, and that is a sensor (it then runs before this controller in the
+ * same cycle) or outputs "time", the time of its latest sample.  Without
+ * "time", a sample is taken on each cycle the sensor runs (every k cycles).
+ * A missing output is a link error at the name.  The RCS (impulse,
+ * propellant, jet delays) is `OrbRCS` when given, else the DAP's.
+ * Commands go to the DAP only (gms_orbdap_*).
+ *
  * Outputs: range, range_rate (estimated, port to docking point), phase,
  * lateral, closing (estimated), dv, propellant, docked, contact_time,
  * contact_closing, contact_lateral (0 until contact). */
@@ -112,7 +123,10 @@ typedef struct guid {
     char vname[NAMELEN], tname[NAMELEN], dname[NAMELEN], rname[NAMELEN], cname[NAMELEN];
     gms_loc vloc, tloc, dloc, rloc, cloc, first;
     int vehicle, target;
-    gms_model *dap, *radar, *rcs;
+    gms_model *dap, *sensor, *rcs;
+    /* the sensor's outputs, wired at link; s_time may be NULL */
+    const double *s_range, *s_rrate, *s_az, *s_el, *s_azr, *s_elr, *s_valid, *s_time;
+    int s_every;
     int tframe, sframe, rframe, qframe, fframe;
     int xf_ts, xf_tf, xf_qt;
     double M_QT[9];
@@ -188,7 +202,7 @@ static int guid_init(gms_model *m, gms_scan *s, int first)
         } else if (gms_scan_keyword(s, "OrbDAP")) {
             if (want_str(s, g->dname, &g->dloc, "OrbDAP instance")) return -1;
         } else if (gms_scan_keyword(s, "Radar")) {
-            if (want_str(s, g->rname, &g->rloc, "Radar instance")) return -1;
+            if (want_str(s, g->rname, &g->rloc, "Radar (sensor) instance")) return -1;
         } else if (gms_scan_keyword(s, "OrbRCS")) {
             if (want_str(s, g->cname, &g->cloc, "OrbRCS instance")) return -1;
         } else {
@@ -228,6 +242,47 @@ static gms_model *find_model(gms_model *m, const char *name, gms_loc loc, const 
     return o;
 }
 
+/* The sensor named by `Radar`: any model with the needed named outputs,
+ * wired by data pointers (the pointers a model's outputs() gives stay valid
+ * for the run). */
+static int wire_sensor(gms_model *m)
+{
+    guid *g = G(m);
+    gms_sim *sim = gms_model_sim(m);
+    int id = gms_model_find(sim, g->rname);
+    if (id < 0) return gms_model_error_at(m, GMS_EINPUT, g->rloc, "unknown model instance \"%s\"", g->rname);
+    gms_model *o = gms_model_get(sim, id);
+    const gms_model_class *c = gms_model_class_of(o);
+    if (o == m) return gms_model_error_at(m, GMS_EINPUT, g->rloc, "the guidance cannot be its own sensor");
+    enum { NOUT = 64 };
+    const char *names[NOUT];
+    const double *vals[NOUT];
+    int n = c->outputs ? c->outputs(o, names, vals, NOUT) : 0;
+    static const char *const need[] = {"range", "range_rate", "az", "el", "az_rate", "el_rate", "valid"};
+    const double **dst[] = {&g->s_range, &g->s_rrate, &g->s_az, &g->s_el, &g->s_azr, &g->s_elr, &g->s_valid};
+    for (int k = 0; k < 7; k++) {
+        *dst[k] = NULL;
+        for (int i = 0; i < n && !*dst[k]; i++)
+            if (!strcmp(names[i], need[k])) *dst[k] = vals[i];
+        if (!*dst[k])
+            return gms_model_error_at(m, GMS_EINPUT, g->rloc, "model \"%s\" (%s) has no output \"%s\": the Radar "
+                                      "key needs a model with outputs range, range_rate, az, el, az_rate, el_rate "
+                                      "and valid", g->rname, c->keyword, need[k]);
+    }
+    g->s_time = NULL;
+    for (int i = 0; i < n && !g->s_time; i++)
+        if (!strcmp(names[i], "time")) g->s_time = vals[i];
+    if (!g->s_time && c->kind != GMS_MODEL_SENSOR)
+        return gms_model_error_at(m, GMS_EINPUT, g->rloc, "model \"%s\" (%s) is not a sensor and has no output "
+                                  "\"time\": the time of its samples is unknown", g->rname, c->keyword);
+    g->fframe = c->frame ? c->frame(o) : -1;
+    if (g->fframe < 0)
+        return gms_model_error_at(m, GMS_EINPUT, g->rloc, "model \"%s\" (%s) does not give the frame its angles "
+                                  "are in", g->rname, c->keyword);
+    g->sensor = o;
+    return 0;
+}
+
 static int guid_link(gms_model *m)
 {
     guid *g = G(m);
@@ -237,9 +292,9 @@ static int guid_link(gms_model *m)
     if (g->vehicle == g->target)
         return gms_model_error_at(m, GMS_EINPUT, g->tloc, "the guidance target is its own vehicle");
     if (!g->dname[0]) return gms_model_error_at(m, GMS_EINPUT, g->first, "OrbGuid needs OrbDAP \"dap\"");
-    if (!g->rname[0]) return gms_model_error_at(m, GMS_EINPUT, g->first, "OrbGuid needs Radar \"radar\"");
+    if (!g->rname[0]) return gms_model_error_at(m, GMS_EINPUT, g->first, "OrbGuid needs Radar \"sensor\"");
     if (!(g->dap = find_model(m, g->dname, g->dloc, "OrbDAP", &gms_model_orbdap))) return GMS_EINPUT;
-    if (!(g->radar = find_model(m, g->rname, g->rloc, "Radar", &gms_model_radar))) return GMS_EINPUT;
+    if (wire_sensor(m)) return GMS_EINPUT;
     if (g->cname[0] && !(g->rcs = find_model(m, g->cname, g->cloc, "OrbRCS", &gms_model_orbrcs))) return GMS_EINPUT;
     g->tframe = gms_body_tframe(sim, g->vehicle);
     g->rframe = gms_body_rframe(sim, g->vehicle);
@@ -253,8 +308,6 @@ static int guid_link(gms_model *m)
     if (gms_body_tframe(sim, g->target) != g->tframe)
         return gms_model_error_at(m, GMS_EINPUT, g->tloc, "target \"%s\" needs a translational state in \"%s\", "
                                   "the vehicle's Tstate frame", g->tname, gms_frame_name(sim, g->tframe));
-    g->fframe = gms_radar_frame(g->radar);
-    if (g->fframe < 0) return gms_model_error_at(m, GMS_EINPUT, g->rloc, "radar \"%s\" has no frame", g->rname);
     if ((g->xf_ts = gms_xform_lookup(sim, g->tframe, g->sframe)) < 0 ||
         (g->xf_tf = gms_xform_lookup(sim, g->tframe, g->fframe)) < 0 ||
         (g->xf_qt = gms_xform_lookup(sim, g->qframe, g->tframe)) < 0)
@@ -843,16 +896,9 @@ static int guid_start(gms_model *m)
 {
     guid *g = G(m);
     gms_sim *sim = gms_model_sim(m);
-    if (!g->rcs) {
-        /* the RCS that drives the vehicle, for the impulse and propellant */
-        for (int i = 0; i < gms_model_count(sim); i++) {
-            gms_model *o = gms_model_get(sim, i);
-            if (gms_model_class_of(o) == &gms_model_orbrcs && gms_orbrcs_vehicle(o) == g->vehicle) {
-                g->rcs = o;
-                break;
-            }
-        }
-    }
+    /* the RCS, for the impulse and propellant: the one named, else the DAP's */
+    if (!g->rcs) g->rcs = gms_orbdap_rcs(g->dap);
+    g->s_every = gms_model_every(g->sensor);
     const gms_xf *x = gms_xform_eval(sim, g->xf_qt, gms_sim_time(sim));
     if (!x) return gms_model_error(m, GMS_EINPUT, "%s", gms_sim_error(sim));
     gms_m3_copy(g->M_QT, x->M);
@@ -919,6 +965,7 @@ static int guid_update(gms_model *m, double t)
     gms_v3_sub(di, o.imp, g->imp_prev);
     gms_v3_copy(g->imp_prev, o.imp);
     if (o.mass > 0) g->dv += gms_v3_norm(di) / o.mass;
+    int64_t step = gms_sim_step_count(sim);
     /* the docking mechanism (truth) */
     if (!g->docked) {
         rc = mechanism(m, &o, t);
@@ -931,15 +978,27 @@ static int guid_update(gms_model *m, double t)
             g->nq = g->iq = 0;
         }
     }
-    /* a new radar sample into the filter */
+    /* a new valid sensor sample into the filter; without a "time" output,
+     * the sample is that of the sensor's latest cycle (it runs before us) */
     gms_radar_meas z;
-    if (gms_radar_measurement(g->radar, &z) == 0 && z.valid && z.t > g->t_meas) {
+    if (g->s_time) z.t = *g->s_time;
+    else {
+        int64_t ns = step - step % g->s_every;
+        z.t = ns == step ? t : g->t0 + (double)ns * gms_sim_dt(sim);
+    }
+    z.valid = *g->s_valid != 0;
+    if (z.valid && z.t > g->t_meas) {
+        z.range = *g->s_range;
+        z.range_rate = *g->s_rrate;
+        z.az = *g->s_az;
+        z.el = *g->s_el;
+        z.az_rate = *g->s_azr;
+        z.el_rate = *g->s_elr;
         g->t_meas = z.t;
         if (g->t_first_valid == INFINITY) g->t_first_valid = z.t;
         if ((rc = kf_measure(m, &o, &z))) return rc;
     }
     /* guidance at its cycle, on an autopilot cycle; pulses one cycle at a time */
-    int64_t step = gms_sim_step_count(sim);
     if (step % g->kdap == 0) {
         if (t >= g->t_next_g - 1e-9) {
             g->t_next_g = t + g->kguid * g->T_dap;

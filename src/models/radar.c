@@ -359,4 +359,5 @@ const gms_model_class gms_model_radar = {
     .outputs = radar_outputs,
     .command = radar_command,
     .params = radar_params,
+    .frame = gms_radar_frame,
 };
