@@ -90,7 +90,19 @@ test: deps
 	$(MAKE) memcheck
 	$(MAKE) fuzz-ci
 	$(MAKE) asan
+	$(MAKE) example-programs
 	$(MAKE) check-test
+
+# example programs (examples/*.c): each is built against the public headers
+# and libgms.a only, and run; each exits 0 when its own check holds
+.PHONY: example-programs
+EXPROG := $(patsubst examples/%.c,$(BUILD)/examples/%,$(sort $(wildcard examples/*.c)))
+$(BUILD)/examples/%: examples/%.c $(LIB) $(FLAGS_FILE)
+	@mkdir -p $(dir $@)
+	@echo "  LD  $@"
+	@$(CC) $(filter-out -Isrc,$(ALLCFLAGS)) -MMD -MP -MF $@.d -o $@ $< $(LIB) $(LDLIBS)
+example-programs: $(EXPROG)
+	@for p in $(EXPROG); do ./$$p || exit 1; done
 
 # valgrind memcheck on a short run of every example: no leaks, no invalid access
 memcheck: $(BUILD)/gms

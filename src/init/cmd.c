@@ -7,7 +7,7 @@
  * after the whole file is read, so names may be used before they are
  * defined, and every unresolved name is reported where it was written. */
 #include "gms/init.h"
-#include "init/pp.h"
+#include "gms/pp.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>

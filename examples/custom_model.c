@@ -1,0 +1,167 @@
+/* custom_model.c — a program that gives gms a model class of its own.
+ *
+ * It defines Spring, an environment model: a spring-damper between two
+ * bodies (zero rest length), F = -k (rA - rB) - c (vA - vB) on A and -F on
+ * B, each a force component linked into the body's Fvect chain.  It
+ * registers the class beside the built-in models, loads a scenario that
+ * uses the keyword from a string, steps it with gms_sim_step and checks the
+ * separation against the damped oscillator's closed form.
+ *
+ *   cc -Iinclude examples/custom_model.c build/libgms.a -lm -lpthread
+ *
+ * Exit status 0 when the result matches, 1 otherwise. */
+#include "gms/gms.h"
+#include "gms/init.h"
+#include "gms/models.h"
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+/* ------------------------------------------------------------ the model */
+typedef struct spring {
+    char name[2][256];          /* the two bodies, as written */
+    gms_loc loc[2];
+    double k, c;                /* N/m, N s/m (or the English units) */
+    int body[2], comp[2];
+    double tension;             /* output: |F| */
+} spring;
+
+/* Spring "name" Bodies "A", "B" Stiffness k Damping c */
+static int spring_init(gms_model *m, gms_scan *s, int first)
+{
+    spring *p = gms_model_data(m);
+    (void)first;
+    for (;;) {
+        gms_scan_comma(s);
+        if (gms_scan_at_end(s)) return 0;
+        if (gms_scan_keyword(s, "Bodies")) {
+            for (int i = 0; i < 2; i++) {
+                gms_scan_comma(s);
+                p->loc[i] = gms_scan_loc(s);
+                if (gms_scan_string(s, p->name[i], sizeof p->name[i]) <= 0)
+                    return gms_scan_error(s, "Spring: expected two body names");
+            }
+        } else if (gms_scan_keyword(s, "Stiffness")) {
+            if (gms_scan_number(s, &p->k) <= 0) return gms_scan_error(s, "Spring: expected the stiffness");
+        } else if (gms_scan_keyword(s, "Damping")) {
+            if (gms_scan_number(s, &p->c) <= 0) return gms_scan_error(s, "Spring: expected the damping");
+        } else {
+            return gms_scan_error(s, "Spring: expected Bodies, Stiffness or Damping");
+        }
+    }
+}
+
+/* Link: find the bodies and link one force component into each chain */
+static int spring_link(gms_model *m)
+{
+    spring *p = gms_model_data(m);
+    gms_sim *sim = gms_model_sim(m);
+    for (int i = 0; i < 2; i++) {
+        if (gms_model_find_body(m, p->name[i], p->loc[i], &p->body[i])) return GMS_EINPUT;
+        int root = gms_body_fvect(sim, p->body[i]);
+        if (root < 0)
+            return gms_model_error_at(m, GMS_EINPUT, p->loc[i], "body \"%s\" has no Fvect", p->name[i]);
+        if (gms_body_tframe(sim, p->body[i]) != gms_body_tframe(sim, p->body[0]))
+            return gms_model_error_at(m, GMS_EINPUT, p->loc[i], "both bodies need the same Tstate frame");
+        /* the force is in the bodies' (common) Tstate frame, at the CG */
+        p->comp[i] = gms_comp_alloc(sim, GMS_COMP_FORCE, gms_model_name(m), gms_body_tframe(sim, p->body[i]));
+        if (p->comp[i] < 0) return p->comp[i];
+        int rc = gms_comp_link(sim, root, p->comp[i]);
+        if (rc) return rc;
+    }
+    return 0;
+}
+
+/* Update, at the start of each cycle: the force held over the step */
+static int spring_update(gms_model *m, double t)
+{
+    spring *p = gms_model_data(m);
+    gms_sim *sim = gms_model_sim(m);
+    (void)t;
+    gms_state a, b;
+    if (!(gms_body_state(sim, p->body[0], &a) & 1) || !(gms_body_state(sim, p->body[1], &b) & 1))
+        return gms_model_error(m, GMS_ERUN, "a body has no translational state");
+    double f[3], g[3];
+    for (int i = 0; i < 3; i++) {
+        f[i] = -p->k * (a.r[i] - b.r[i]) - p->c * (a.v[i] - b.v[i]);
+        g[i] = -f[i];
+    }
+    p->tension = sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+    if (gms_comp_set_vector(sim, p->comp[0], f, NULL) || gms_comp_set_vector(sim, p->comp[1], g, NULL)) return -1;
+    return 0;
+}
+
+static int spring_outputs(gms_model *m, const char **names, const double **values, int max)
+{
+    spring *p = gms_model_data(m);
+    if (max < 1) return 0;
+    names[0] = "tension";
+    values[0] = &p->tension;
+    return 1;
+}
+
+static const gms_model_class spring_class = {
+    .keyword = "Spring",
+    .kind = GMS_MODEL_ENV,
+    .size = sizeof(spring),
+    .summary = "spring-damper between two bodies",
+    .init = spring_init,
+    .link = spring_link,
+    .update = spring_update,
+    .outputs = spring_outputs,
+};
+
+/* ------------------------------------------------------------ the program */
+static const char scenario[] =
+    "#define deltaT 0.001\n"
+    "Units \"SI\"\n"
+    "Gravity Off\n"
+    "Body \"A\"\nPos 1, 0, 0\nVel 0, 0, 0\nTstate \"inertial\" Integ \"RK4\"\n"
+    "Mprop \"A mass\" Frame \"inertial\"\nMass 10\n"
+    "Fvect \"A forces\" Frame \"inertial\"\n"
+    "Body \"B\"\nPos 0, 0, 0\nVel 0, 0, 0\nTstate \"inertial\" Integ \"RK4\"\n"
+    "Mprop \"B mass\" Frame \"inertial\"\nMass 10\n"
+    "Fvect \"B forces\" Frame \"inertial\"\n"
+    "Spring \"tether\" Bodies \"A\", \"B\" Stiffness 20 Damping 1\n";
+
+int main(void)
+{
+    gms_scenario *sc = gms_scenario_new();
+    if (!sc) return 1;
+    /* the built-in keywords and ours */
+    if (gms_models_register_builtin(sc) || gms_scenario_register_model(sc, &spring_class)) {
+        fprintf(stderr, "custom_model: registration refused\n");
+        gms_scenario_free(sc);
+        return 1;
+    }
+    if (gms_scenario_load_string(sc, "custom_model.sim", scenario, sizeof scenario - 1)) {
+        gms_diags_render(gms_scenario_diags(sc), stderr);
+        gms_scenario_free(sc);
+        return 1;
+    }
+    gms_sim *sim = gms_scenario_sim(sc);
+    int a = gms_body_find(sim, "A"), b = gms_body_find(sim, "B");
+    const double *tension = gms_sim_quantity(sim, "tether", "tension");
+    const int steps = 10000;   /* 10 s */
+    for (int i = 0; i < steps; i++)
+        if (gms_sim_step(sim)) {
+            fprintf(stderr, "custom_model: %s\n", gms_sim_error(sim));
+            gms_scenario_free(sc);
+            return 1;
+        }
+    gms_state sa, sb;
+    gms_body_state(sim, a, &sa);
+    gms_body_state(sim, b, &sb);
+    /* relative motion: x'' = -(2k/m) x - (2c/m) x', x(0) = 1, x'(0) = 0 */
+    double t = gms_sim_time(sim), w0 = 2.0, zw = 0.1, wd = sqrt(w0 * w0 - zw * zw);
+    double x = sa.r[0] - sb.r[0], xe = exp(-zw * t) * (cos(wd * t) + zw / wd * sin(wd * t));
+    double p = 10 * (sa.v[0] + sb.v[0]);   /* total momentum: the forces cancel */
+    printf("custom_model: Spring \"tether\" after %.1f s: separation %.6f m (closed form %.6f), tension %.4f N, "
+           "total momentum %.2e kg m/s\n", t, x, xe, tension ? *tension : NAN, p);
+    /* the force is held over each step (set at the start of the cycle), a
+     * first-order error in the step: about 1e-3 m here */
+    int ok = fabs(x - xe) < 5e-3 && fabs(p) < 1e-9 && tension != NULL;
+    printf("custom_model: %s\n", ok ? "ok" : "MISMATCH");
+    gms_scenario_free(sc);
+    return ok ? 0 : 1;
+}
