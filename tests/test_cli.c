@@ -518,46 +518,37 @@ static void nonfinite_outputs(void)
                                "Mprop \"m\" Frame \"b\"\nMass 50\nInertia 10, 10, 10, 0, 0, 0\n"
                                "Fvect \"F\" Frame \"b\"\nMvect \"M\" Frame \"b\"\n";
     char t[2048];
-    /* |force| overflows: the impulse is inf in the first cycle */
-    snprintf(t, sizeof t, "%sThruster \"Big\" Vehicle \"V\" Frame \"b\" Force 1e307, 1e307, 0\n", head);
-    write_file("nf.sim", t);
-    int rc = gms("run nf.sim --quiet --out nf");
-    char *err = read_file("err.txt"), *csv = read_file("nf/outputs.csv"), *ev = read_file("nf/events.log");
-    T_CHECK(rc == 2, "exit %d", rc);
-    T_CHECK(contains(err, "run-time fault: t=0.5: model \"Big\": non-finite output \"impulse\" (inf)"), "%s",
-            err ? err : "");
-    T_CHECK(contains(err, "complete up to t = 0.000000"), "%s", err ? err : "");
-    T_CHECK(ev && !strcmp(ev, "0.000000 run-time fault: t=0.5: model \"Big\": non-finite output \"impulse\" (inf)\n"),
-            "events.log: %s", ev ? ev : "");
-    T_CHECK(csv && !contains(csv, "inf") && !contains(csv, "nan"), "outputs.csv:\n%s", csv ? csv : "");
-    free(err);
-    free(csv);
-    free(ev);
-    /* off, 0 * inf: nan in the first cycle */
-    snprintf(t, sizeof t, "%sThruster \"Big\" Vehicle \"V\" Frame \"b\" Force 1e307, 1e307, 0\nThruster Off\n", head);
-    write_file("nf.sim", t);
-    rc = gms("run nf.sim --quiet --out nf");
-    err = read_file("err.txt");
-    T_CHECK(rc == 2 && contains(err, "t=0.5: model \"Big\": non-finite output \"impulse\" (") && contains(err, "nan)"),
-            "exit %d, %s", rc, err ? err : "");
-    free(err);
+    /* |force| overflows: refused at link, on or off (the impulse would be
+     * inf, or 0 * inf = nan when off) */
+    for (int off = 0; off < 2; off++) {
+        snprintf(t, sizeof t, "%sThruster \"Big\" Vehicle \"V\" Frame \"b\" Force 1e307, 1e307, 0\n%s", head,
+                 off ? "Thruster Off\n" : "");
+        write_file("nf.sim", t);
+        int rc = gms("run nf.sim --quiet --out nf");
+        char *err = read_file("err.txt");
+        T_CHECK(rc == 1 && contains(err, "nf.sim:18:44: error: ") && contains(err, "magnitude overflows"),
+                "exit %d, %s", rc, err ? err : "");
+        free(err);
+    }
     /* a finite force whose impulse overflows in the fourth cycle
      * (4 * 5e307): the rows before it are written, then the fault */
     snprintf(t, sizeof t, "%s#define Big_scale 1e158\nThruster \"Big\" Vehicle \"V\" Frame \"b\" Force 1e150, 0, 0\n",
              head);
     write_file("nf.sim", t);
-    rc = gms("run nf.sim --quiet --out nf");
-    err = read_file("err.txt");
-    csv = read_file("nf/outputs.csv");
+    int rc = gms("run nf.sim --quiet --out nf");
+    char *err = read_file("err.txt"), *csv = read_file("nf/outputs.csv"), *ev = read_file("nf/events.log");
     T_CHECK(rc == 2, "exit %d", rc);
     T_CHECK(contains(err, "run-time fault: t=2: model \"Big\": non-finite output \"impulse\" (inf)"), "%s",
             err ? err : "");
     T_CHECK(contains(err, "complete up to t = 1.500000"), "%s", err ? err : "");
+    T_CHECK(ev && !strcmp(ev, "1.500000 run-time fault: t=2: model \"Big\": non-finite output \"impulse\" (inf)\n"),
+            "events.log: %s", ev ? ev : "");
     T_CHECK(count_lines(csv, "") == 5 && !strncmp(csv, "time,Big.on,Big.impulse\n0,1,0\n0.5,1,", 36) &&
                 contains(csv, "\n1.5,1,1.5e+308\n") && !contains(csv, "inf") && !contains(csv, "nan"),
             "rows to the last good cycle:\n%s", csv ? csv : "");
     free(err);
     free(csv);
+    free(ev);
 }
 
 /* standard output that cannot be written, output directories that cannot

@@ -22,6 +22,8 @@ typedef struct thruster {
     double force[3], point[3];
     int has_point, on;
     double scale, impulse;
+    double fmag;          /* |force|, checked finite at link */
+    gms_loc force_loc;
     int body, comp;
     const char *out_names[2];
     const double *out_vals[2];
@@ -52,6 +54,7 @@ static int th_init(gms_model *m, gms_scan *s, int first)
             t->frame_loc = gms_scan_loc(s);
             if (gms_scan_string(s, t->frame, sizeof t->frame) <= 0) return gms_scan_error(s, "expected a frame name");
         } else if (gms_scan_keyword(s, "Force")) {
+            t->force_loc = gms_scan_loc(s);
             if (gms_scan_numbers(s, t->force, 3) <= 0) return gms_scan_error(s, "expected fx, fy, fz");
         } else if (gms_scan_keyword(s, "At")) {
             if (gms_scan_numbers(s, t->point, 3) <= 0) return gms_scan_error(s, "expected x, y, z");
@@ -87,6 +90,12 @@ static int th_link(gms_model *m)
         if (*c == ' ') *c = '_';
     double v;
     if (gms_sim_param(sim, sym, &v) == 1) t->scale = v;
+    /* an overflowing magnitude would make the impulse inf (on) or nan (0 x inf, off) */
+    t->fmag = sqrt(t->force[0] * t->force[0] + t->force[1] * t->force[1] + t->force[2] * t->force[2]);
+    if (!isfinite(t->fmag))
+        return gms_model_error_at(m, GMS_EINPUT, t->force_loc, "the force's magnitude overflows (|F| is not finite)");
+    if (!isfinite(t->scale) || !isfinite(t->scale * t->fmag))
+        return gms_model_error(m, GMS_EINPUT, "%s = %g makes the force non-finite", sym, t->scale);
     t->comp = gms_comp_alloc(sim, GMS_COMP_FORCE, gms_model_name(m), f);
     if (t->comp < 0) return t->comp;
     int rc = gms_comp_set_vector(sim, t->comp, NULL, t->has_point ? t->point : NULL);
@@ -104,8 +113,7 @@ static int th_update(gms_model *m, double time)
     double k = t->on ? t->scale : 0.0;
     for (int i = 0; i < 3; i++) f[i] = k * t->force[i];
     gms_comp_set_vector(sim, t->comp, f, NULL);
-    t->impulse += k * sqrt(t->force[0] * t->force[0] + t->force[1] * t->force[1] + t->force[2] * t->force[2]) *
-                  gms_sim_dt(sim);
+    t->impulse += k * t->fmag * gms_sim_dt(sim);
     return 0;
 }
 
