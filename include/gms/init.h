@@ -58,6 +58,11 @@ const gms_params *gms_scenario_params(const gms_scenario *sc);
  * option, is then in the diagnostics, and a later load fails with it. */
 int  gms_scenario_set_duration(gms_scenario *sc, double duration);
 int  gms_scenario_set_log_dt(gms_scenario *sc, double dt);
+/* The configuration hash of a loaded scenario (gms/ckpt.h): SHA-256 over
+ * every -D and the bytes of every file the preprocessor read (the top-level
+ * one and each #include), so a checkpoint is restarted only against the
+ * configuration it was written for.  0, or -1 before a successful load. */
+int  gms_scenario_config_hash(const gms_scenario *sc, uint8_t out[32]);
 /* `gms check`: the configuration the file builds */
 void gms_scenario_describe(gms_scenario *sc, FILE *out);
 

@@ -63,6 +63,14 @@ int gms_pp_open_string(gms_pp *pp, const char *name, const char *text, size_t le
  * next call), 0 = end of input, -1 = fatal error (stop reading). */
 int gms_pp_next(gms_pp *pp, gms_scan **line);
 
+/* The configuration hash (gms/ckpt.h): from now on every source read is
+ * added to h with gms_hash_part, labelled "main" (the first source) or
+ * "include", as its bytes (not its path, so the same files from another
+ * directory hash alike), and every command-line definition as "define",
+ * "NAME=VALUE".  h is borrowed; NULL stops. */
+struct gms_hash;
+void gms_pp_set_hash(gms_pp *pp, struct gms_hash *h);
+
 /* default resolver installed on every delivered line (see scan.h) */
 void gms_pp_set_resolver(gms_pp *pp, gms_expr_resolver fn, void *ctx);
 

@@ -7,6 +7,7 @@
  * after the whole file is read, so names may be used before they are
  * defined, and every unresolved name is reported where it was written. */
 #include "gms/init.h"
+#include "gms/ckpt.h"
 #include "gms/pp.h"
 #include <math.h>
 #include <stdlib.h>
@@ -81,6 +82,7 @@ typedef struct mdecl {
 struct gms_scenario {
     gms_diags *d;
     gms_pp *pp;
+    gms_hash cfg;           /* configuration hash, fed by the preprocessor */
     gms_sim *sim;
     char **defs;
     int ndefs;
@@ -201,6 +203,15 @@ void gms_scenario_free(gms_scenario *sc)
 gms_sim *gms_scenario_sim(gms_scenario *sc) { return sc->sim; }
 gms_diags *gms_scenario_diags(gms_scenario *sc) { return sc->d; }
 const gms_params *gms_scenario_params(const gms_scenario *sc) { return &sc->par; }
+
+int gms_scenario_config_hash(const gms_scenario *sc, uint8_t out[GMS_HASH_SIZE])
+{
+    memset(out, 0, GMS_HASH_SIZE);
+    if (!sc->linked) return -1;
+    gms_hash h = sc->cfg;   /* final consumes it; the scenario keeps its own */
+    gms_hash_final(&h, out);
+    return 0;
+}
 
 int gms_scenario_define(gms_scenario *sc, const char *arg)
 {
@@ -1514,6 +1525,8 @@ static int load(gms_scenario *sc)
 {
     sc->pp = gms_pp_new(sc->d);
     if (!sc->pp) return -1;
+    gms_hash_init(&sc->cfg);
+    gms_pp_set_hash(sc->pp, &sc->cfg);
     for (int i = 0; i < sc->ndefs; i++) gms_pp_define_arg(sc->pp, sc->defs[i]);
     return 0;
 }

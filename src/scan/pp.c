@@ -5,6 +5,7 @@
  * expression parser can bind a replacement as one operand and diagnostics
  * can name the expansion chain. */
 #include "pp_impl.h"
+#include "gms/ckpt.h"
 #include <errno.h>
 #include <fcntl.h>
 #include <stdint.h>
@@ -37,6 +38,7 @@ struct gms_pp {
     int fatal;
     gms_scan scan;
     gms_expr_resolver res; void *rctx;
+    gms_hash *cfg;            /* configuration hash: every source and -D read */
 };
 
 static const gms_loc NOLOC = { 0, 0, 0, 0 };
@@ -112,6 +114,7 @@ void gms_pp_set_limits(gms_pp *pp, const gms_pp_limits *lim)
 }
 
 void gms_pp_set_resolver(gms_pp *pp, gms_expr_resolver fn, void *ctx) { pp->res = fn; pp->rctx = ctx; }
+void gms_pp_set_hash(gms_pp *pp, struct gms_hash *h) { pp->cfg = h; }
 
 /* ---- the symbol table: macros in definition order, open-addressed index ---- */
 static unsigned name_hash(const char *p, int n)
@@ -269,6 +272,7 @@ static int define_cmd(gms_pp *pp, const char *name, size_t nlen, const char *val
         gms_toks_free(&body);
         return -1;
     }
+    if (pp->cfg) gms_hash_part(pp->cfg, "define", t, tlen);
     pp_tok nt;
     memset(&nt, 0, sizeof nt);
     nt.kind = PP_IDENT; nt.p = t; nt.len = (int)nlen;
@@ -320,6 +324,8 @@ int gms_pp_open_string(gms_pp *pp, const char *name, const char *text, size_t le
     char *copy = malloc(len ? len : 1);
     if (!copy) { oom(pp); return -1; }
     if (len) memcpy(copy, text, len);
+    /* the same label as a file's: a text hashes alike from either */
+    if (pp->cfg) gms_hash_part(pp->cfg, pp->nsrc ? "include" : "main", copy, len);
     int f = gms_diags_add_file(pp->d, name, copy, len);
     if (f < 0) { pp->fatal = 1; return -1; }
     return push_src(pp, f, name, 0, NULL, NOLOC);
@@ -408,6 +414,9 @@ static int read_file(gms_pp *pp, const char *path, gms_loc at, int chain)
              utf16 ? "; it looks like UTF-16: save it as UTF-8" : "");
         free(buf); return -1;
     }
+    /* the bytes, not the path: the same files from another directory
+     * are the same configuration */
+    if (pp->cfg) gms_hash_part(pp->cfg, pp->nsrc ? "include" : "main", buf, n);
     int f = gms_diags_add_file(pp->d, path, buf ? buf : malloc(1), n);
     if (f < 0) { pp->fatal = 1; return -1; }
     return push_src(pp, f, path, chain, &st, at);
