@@ -23,7 +23,7 @@
 #include "gms/init.h"
 #include "gms/models.h"
 #include "gms/run.h"
-#include "internal.h"   /* sizes for the memory-per-body breakdown only */
+#include "exec/exec.h"   /* sizes for the memory-per-body breakdown only */
 #include <dirent.h>
 #include <math.h>
 #include <stdarg.h>
@@ -993,11 +993,12 @@ static void machine(char *cpu, size_t n, long *np)
 static void memory_breakdown(double *hot, double *cold)
 {
     /* per translational particle: GMS_RING ring entries of GMS_TS doubles;
-     * body record, owner/order/run/mass-list entries, the name (pointer,
-     * two hash cells, the string and its malloc header) */
+     * body records (configuration, link handles, state),
+     * owner/order/run/mass-list entries and the particle flag, the name
+     * (pointer, two hash cells, the string and its malloc header) */
     *hot = (double)GMS_RING * GMS_TS * sizeof(double);
-    *cold = (double)sizeof(gms_body_rec) + sizeof(int) * 3 + sizeof(gms_prun) + sizeof(char *) + 2 * sizeof(int) +
-            32;
+    *cold = (double)(sizeof(gms_body_cfg) + sizeof(gms_body_lk) + sizeof(gms_body_st)) + sizeof(int) * 3 +
+            sizeof(gms_prun) + 1 + sizeof(char *) + 2 * sizeof(int) + 32;
 }
 
 static void write_doc_section(void)
@@ -1049,9 +1050,9 @@ static void write_doc_section(void)
     double hot, cold;
     memory_breakdown(&hot, &cold);
     md("\nMemory per particle from the allocation sizes: %.0f B of state ring (%d entries x %d doubles) + about "
-       "%.0f B of configuration (body record %zu B, name, index entries); the reference keeps 48 B "
+       "%.0f B of configuration and per-body state (body records %zu + %zu + %zu B, name, index entries); the reference keeps 48 B "
        "(one-step methods) or 216 B (Cowell).\n\n",
-       hot, GMS_RING, GMS_TS, cold, sizeof(gms_body_rec));
+       hot, GMS_RING, GMS_TS, cold, sizeof(gms_body_cfg), sizeof(gms_body_lk), sizeof(gms_body_st));
 
     md("### 2. Full 6-DOF body (target <= 0.5 us per body-step)\n\n");
     md("Reference unit: the plain C Cowell particle step (N = 1000) measured alongside, %.2f ns.\n\n", g_unit_ns);

@@ -69,6 +69,8 @@ int         gms_frame_add(gms_sim *sim, const char *name);   /* id, or <0 */
 int         gms_frame_find(const gms_sim *sim, const char *name);
 int         gms_frame_count(const gms_sim *sim);
 const char *gms_frame_name(const gms_sim *sim, int frame);
+/* the body whose rotational state frame this is (known after link), or -1 */
+int         gms_frame_body(const gms_sim *sim, int frame);
 
 /* ---------------------------------------------------- transformations */
 enum gms_xclass {
@@ -115,6 +117,9 @@ int  gms_xform_class(const gms_sim *sim, int xf);
 int  gms_xform_to(const gms_sim *sim, int xf);
 int  gms_xform_from(const gms_sim *sim, int xf);
 const char *gms_xform_name(const gms_sim *sim, int xf);
+/* 1 when nothing the scenario declares relates "geographic" to "inertial"
+ * and the default Earth rotation does (decided at link) */
+int  gms_sim_default_earth(const gms_sim *sim);
 /* describe how it is computed (for `gms check`) */
 void gms_xform_describe(const gms_sim *sim, int xf, char *buf, size_t n);
 /* applying a value */
@@ -226,6 +231,11 @@ int  gms_comp_next(const gms_sim *sim, int comp);
  * inertia about its CG in the component's axes (J11,J22,J33,J12,J23,J31) */
 int  gms_comp_set_mass(gms_sim *sim, int comp, double m, const double cg[3],
                        int cg_frame, const double J[6]);
+/* what gms_comp_set_mass set (each output may be NULL); cg_frame is the
+ * frame of the CG; 0, or -1 when comp is not a mass component */
+int  gms_comp_mass(const gms_sim *sim, int comp, double *m, double cg[3], int *cg_frame, double J[6]);
+/* 1 when a force component has a point of application */
+int  gms_comp_has_point(const gms_sim *sim, int comp);
 /* force or moment value in the component's frame; a force may carry its
  * point of application (in the component's frame) or NULL */
 int  gms_comp_set_vector(gms_sim *sim, int comp, const double v[3], const double point[3]);
@@ -246,6 +256,8 @@ void gms_gravity_accel(const gms_sim *sim, const double r[3], double a[3]);
 enum gms_model_kind { GMS_MODEL_ENV = 0, GMS_MODEL_SENSOR = 1, GMS_MODEL_CTRL = 2 };
 struct gms_scan;
 struct gms_printer;
+struct gms_ckpt_writer;
+struct gms_ckpt_reader;
 typedef struct gms_model gms_model;
 
 /* A model class: one table entry.  Every function receives the instance;
@@ -289,6 +301,15 @@ typedef struct gms_model_class {
      * models call it at their link, which may come before this model's own
      * link (declaration order): resolve the frame then if need be. */
     int (*frame)(gms_model *m);
+    /* Checkpoint (gms/checkpoint.h): save appends every run-time state of
+     * the instance (not its configuration, which the scenario rebuilds) to
+     * the writer, restore reads it back in the same order into an instance
+     * linked from the same scenario, inside a section the engine opens for
+     * it.  0, or <0 with gms_model_error() set.  A class with private
+     * state (size > 0) and no save makes checkpointing refuse: no state is
+     * ever silently left out. */
+    int (*save)(gms_model *m, struct gms_ckpt_writer *w);
+    int (*restore)(gms_model *m, struct gms_ckpt_reader *r);
 } gms_model_class;
 
 /* Model classes reach a scenario's keywords through the initialization

@@ -2,9 +2,9 @@
  *
  * The hierarchy is a binary tree: each body links its first child and its
  * next sibling.  Propagation visits children before their parent; the
- * visiting order is flattened into sim->order whenever the tree changes, so
+ * visiting order is flattened into an array (the scheduler's) whenever the tree changes, so
  * the step loop walks an array. */
-#include "internal.h"
+#include "body/body.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -20,53 +20,60 @@ int gms_body_add(gms_sim *sim, const char *name, int parent)
     if (parent != GMS_ROOT && !valid_body(sim, parent)) return BAD_BODY(sim, parent);
     if (sim->nbody >= sim->max_bodies)
         return gms_err_(sim, GMS_EINPUT, "too many bodies (the limit is %d)", sim->max_bodies);
-    int id = gms_names_add(&sim->body_names, name);
+    int id = gms_names_add(&sim->bd->names, name);
     if (id == -2) return gms_err_(sim, GMS_EINPUT, "body \"%s\" is already defined", name);
     if (id < 0) return gms_err_(sim, GMS_ENOMEM, "out of memory");
-    gms_body_rec *b = gms_grow_(sim->body, &sim->body_cap, id + 1, sizeof *b);
-    if (!b) return gms_err_(sim, GMS_ENOMEM, "out of memory");
-    sim->body = b;
+    gms_bodies *bd = sim->bd;
+    gms_body_cfg *bc = gms_grow_(bd->cfg, &bd->cfg_cap, id + 1, sizeof *bc);
+    if (bc) bd->cfg = bc;
+    gms_body_lk *bk = bc ? gms_grow_(bd->lk, &bd->lk_cap, id + 1, sizeof *bk) : NULL;
+    if (bk) bd->lk = bk;
+    gms_body_st *bs = bk ? gms_grow_(sim->body, &bd->st_cap, id + 1, sizeof *bs) : NULL;
+    if (!bs) return gms_err_(sim, GMS_ENOMEM, "out of memory");
+    sim->body = bs;
     sim->nbody = id + 1;
-    gms_body_rec *r = &sim->body[id];
+    gms_body_st *r = &sim->body[id];
+    gms_body_cfg *r_c = &sim->bd->cfg[id];
+    gms_body_lk *r_k = &sim->bd->lk[id];
     memset(r, 0, sizeof *r);
+    memset(r_c, 0, sizeof *r_c);
+    memset(r_k, 0, sizeof *r_k);
     r->parent = GMS_ROOT;
     r->child = r->sibling = r->last_child = -1;
-    r->tframe = r->rframe = r->qframe = -1;
+    r_c->tframe = r_c->rframe = r_c->qframe = r->tframe = -1;
     r->tmethod = r->wmethod = r->qmethod = GMS_INTEG_RECTANGULAR;
-    r->tslot = r->rslot = -1;
-    r->init_frame = -1;
-    r->mprop = r->fvect = r->mvect = -1;
-    r->cg_frame = -1;
-    r->xf_att = r->xf_cgx = r->xf_grav = r->xf_force = r->xf_mom = r->xf_fmom = -1;
-    r->xf_tq = r->xf_cgr = r->xf_fs = r->xf_rf = -1;
+    r_k->tslot = r_k->rslot = -1;
+    r_c->init_frame = -1;
+    r_c->mprop = r_c->fvect = r_c->mvect = -1;
+    r_k->xf_att = r_k->xf_cgx = r_k->xf_grav = r_k->xf_force = r_k->xf_mom = -1;
+    r_k->xf_tq = r_k->xf_cgr = r_k->xf_fs = r_k->xf_rf = -1;
     r->composite = -1;
-    r->q0[0] = 1;
+    r_c->q0[0] = 1;
     gms_m3_identity(r->J);
-    gms_m3_identity(r->Jinv);
     r->parent = -2;   /* not linked yet */
     return gms_body_relink(sim, id, parent) ? -1 : id;
 }
 
-int gms_body_find(const gms_sim *sim, const char *name) { return gms_names_find(&sim->body_names, name); }
+int gms_body_find(const gms_sim *sim, const char *name) { return gms_names_find(&sim->bd->names, name); }
 int gms_body_count(const gms_sim *sim) { return sim->nbody; }
 const char *gms_body_name(const gms_sim *sim, int b)
 {
-    return valid_body(sim, b) ? sim->body_names.name[b] : "(root)";
+    return valid_body(sim, b) ? sim->bd->names.name[b] : "(root)";
 }
 int gms_body_parent(const gms_sim *sim, int b) { return valid_body(sim, b) ? sim->body[b].parent : -1; }
 int gms_body_first_child(const gms_sim *sim, int b)
 {
-    if (b == GMS_ROOT) return sim->root_child;
+    if (b == GMS_ROOT) return sim->bd->root_child;
     return valid_body(sim, b) ? sim->body[b].child : -1;
 }
 int gms_body_next_sibling(const gms_sim *sim, int b) { return valid_body(sim, b) ? sim->body[b].sibling : -1; }
 
 static void unlink_body(gms_sim *sim, int b)
 {
-    gms_body_rec *r = &sim->body[b];
+    gms_body_st *r = &sim->body[b];
     if (r->parent == -2) return;
-    int *head = r->parent == GMS_ROOT ? &sim->root_child : &sim->body[r->parent].child;
-    int *last = r->parent == GMS_ROOT ? &sim->root_last : &sim->body[r->parent].last_child;
+    int *head = r->parent == GMS_ROOT ? &sim->bd->root_child : &sim->body[r->parent].child;
+    int *last = r->parent == GMS_ROOT ? &sim->bd->root_last : &sim->body[r->parent].last_child;
     int prev = -1;
     for (int c = *head; c >= 0; prev = c, c = sim->body[c].sibling) {
         if (c != b) continue;
@@ -90,32 +97,31 @@ int gms_body_relink(gms_sim *sim, int b, int parent)
                             gms_body_name(sim, b));
     }
     unlink_body(sim, b);
-    gms_body_rec *r = &sim->body[b];
+    gms_body_st *r = &sim->body[b];
     r->parent = parent;
     /* siblings in declaration order: append at the end */
-    int *head = parent == GMS_ROOT ? &sim->root_child : &sim->body[parent].child;
-    int *last = parent == GMS_ROOT ? &sim->root_last : &sim->body[parent].last_child;
+    int *head = parent == GMS_ROOT ? &sim->bd->root_child : &sim->body[parent].child;
+    int *last = parent == GMS_ROOT ? &sim->bd->root_last : &sim->body[parent].last_child;
     if (*last >= 0) sim->body[*last].sibling = b;
     else *head = b;
     *last = b;
-    sim->order_dirty = 1;
+    sim->bd->order_dirty = 1;
     return 0;
 }
 
 /* Flatten the traversal: recursively down to a body with no children,
  * update it, then its siblings (each after its own children), then back up
  * to the parent.  Iterative, so deep trees cannot overflow the stack. */
-void gms_body_order_(gms_sim *sim)
+int gms_body_order_(const gms_sim *sim, int *order)
 {
     int n = 0;
-    int b = sim->root_child;
-    if (!sim->order) return;
+    int b = sim->bd->root_child;
     while (b >= 0) {
         /* descend to the deepest first child */
         while (sim->body[b].child >= 0) b = sim->body[b].child;
         /* emit b; then go to its sibling subtree, or climb */
         for (;;) {
-            sim->order[n++] = b;
+            order[n++] = b;
             if (sim->body[b].sibling >= 0) {
                 b = sim->body[b].sibling;
                 break;
@@ -127,8 +133,7 @@ void gms_body_order_(gms_sim *sim)
             }
         }
     }
-    sim->norder = n;
-    sim->order_dirty = 0;
+    return n;
 }
 
 /* ------------------------------------------------------- configuration */
@@ -149,7 +154,7 @@ int gms_body_set_tstate(gms_sim *sim, int b, int frame, int method)
     if (!valid_body(sim, b)) return BAD_BODY(sim, b);
     if (frame >= gms_frame_count(sim)) return gms_err_(sim, GMS_EINPUT, "bad frame id %d", frame);
     if (frame >= 0 && check_method(sim, method)) return GMS_EINPUT;
-    sim->body[b].tframe = frame < 0 ? -1 : frame;
+    sim->bd->cfg[b].tframe = sim->body[b].tframe = frame < 0 ? -1 : frame;
     sim->body[b].tmethod = method;
     return 0;
 }
@@ -162,7 +167,7 @@ int gms_body_set_rstate(gms_sim *sim, int b, int frame, int wmethod)
     if (frame >= 0 && check_method(sim, wmethod)) return GMS_EINPUT;
     if (frame == GMS_FRAME_INERTIAL)
         return gms_err_(sim, GMS_EINPUT, "the \"inertial\" frame cannot be a body's rotational frame");
-    sim->body[b].rframe = frame < 0 ? -1 : frame;
+    sim->bd->cfg[b].rframe = frame < 0 ? -1 : frame;
     sim->body[b].wmethod = wmethod;
     return 0;
 }
@@ -173,7 +178,7 @@ int gms_body_set_quat(gms_sim *sim, int b, int frame, int qmethod)
     if (!valid_body(sim, b)) return BAD_BODY(sim, b);
     if (frame < 0 || frame >= gms_frame_count(sim)) return gms_err_(sim, GMS_EINPUT, "bad frame id %d", frame);
     if (check_method(sim, qmethod)) return GMS_EINPUT;
-    sim->body[b].qframe = frame;
+    sim->bd->cfg[b].qframe = frame;
     sim->body[b].qmethod = qmethod;
     return 0;
 }
@@ -183,7 +188,7 @@ int gms_body_set_init_frame(gms_sim *sim, int b, int frame)
     CFG_ONLY(sim);
     if (!valid_body(sim, b)) return BAD_BODY(sim, b);
     if (frame >= gms_frame_count(sim)) return gms_err_(sim, GMS_EINPUT, "bad frame id %d", frame);
-    sim->body[b].init_frame = frame;
+    sim->bd->cfg[b].init_frame = frame;
     return 0;
 }
 
@@ -194,8 +199,8 @@ int gms_body_set_pos(gms_sim *sim, int b, const double r[3])
     CFG_ONLY(sim);
     if (!valid_body(sim, b)) return BAD_BODY(sim, b);
     if (!finite3(r)) return gms_err_(sim, GMS_EINPUT, "non-finite position");
-    gms_v3_copy(sim->body[b].pos0, r);
-    sim->body[b].has_pos = 1;
+    gms_v3_copy(sim->bd->cfg[b].pos0, r);
+    sim->bd->cfg[b].has_pos = 1;
     return 0;
 }
 
@@ -204,8 +209,8 @@ int gms_body_set_vel(gms_sim *sim, int b, const double v[3])
     CFG_ONLY(sim);
     if (!valid_body(sim, b)) return BAD_BODY(sim, b);
     if (!finite3(v)) return gms_err_(sim, GMS_EINPUT, "non-finite velocity");
-    gms_v3_copy(sim->body[b].vel0, v);
-    sim->body[b].has_vel = 1;
+    gms_v3_copy(sim->bd->cfg[b].vel0, v);
+    sim->bd->cfg[b].has_vel = 1;
     return 0;
 }
 
@@ -214,8 +219,8 @@ int gms_body_set_angvel(gms_sim *sim, int b, const double w[3])
     CFG_ONLY(sim);
     if (!valid_body(sim, b)) return BAD_BODY(sim, b);
     if (!finite3(w)) return gms_err_(sim, GMS_EINPUT, "non-finite angular velocity");
-    gms_v3_copy(sim->body[b].w0, w);
-    sim->body[b].has_w = 1;
+    gms_v3_copy(sim->bd->cfg[b].w0, w);
+    sim->bd->cfg[b].has_w = 1;
     return 0;
 }
 
@@ -224,10 +229,10 @@ int gms_body_set_euler(gms_sim *sim, int b, const gms_euler_seq *seq, const doub
     CFG_ONLY(sim);
     if (!valid_body(sim, b)) return BAD_BODY(sim, b);
     if (!finite3(ang)) return gms_err_(sim, GMS_EINPUT, "non-finite Euler angles");
-    sim->body[b].seq = *seq;
-    gms_v3_copy(sim->body[b].euler0, ang);
-    sim->body[b].has_att = 1;
-    sim->body[b].att_is_q = 0;
+    sim->bd->cfg[b].seq = *seq;
+    gms_v3_copy(sim->bd->cfg[b].euler0, ang);
+    sim->bd->cfg[b].has_att = 1;
+    sim->bd->cfg[b].att_is_q = 0;
     return 0;
 }
 
@@ -237,16 +242,16 @@ int gms_body_set_quat_ic(gms_sim *sim, int b, const double q[4])
     if (!valid_body(sim, b)) return BAD_BODY(sim, b);
     double n = gms_q_norm(q);
     if (!isfinite(n) || n < 1e-12) return gms_err_(sim, GMS_EINPUT, "quaternion must be non-zero");
-    gms_q_normalize(sim->body[b].q0, q);
-    sim->body[b].has_att = 1;
-    sim->body[b].att_is_q = 1;
+    gms_q_normalize(sim->bd->cfg[b].q0, q);
+    sim->bd->cfg[b].has_att = 1;
+    sim->bd->cfg[b].att_is_q = 1;
     return 0;
 }
 
 int gms_body_set_methods(gms_sim *sim, int b, int tm, int wm, int qm)
 {
     if (!valid_body(sim, b)) return BAD_BODY(sim, b);
-    gms_body_rec *r = &sim->body[b];
+    gms_body_st *r = &sim->body[b];
     if (tm >= 0 && check_method(sim, tm)) return GMS_EINPUT;
     if (wm >= 0 && check_method(sim, wm)) return GMS_EINPUT;
     if (qm >= 0 && check_method(sim, qm)) return GMS_EINPUT;
@@ -254,51 +259,32 @@ int gms_body_set_methods(gms_sim *sim, int b, int tm, int wm, int qm)
     if (wm >= 0) r->wmethod = wm;
     if (qm >= 0) r->qmethod = qm;
     if (r->composite >= 0) {
-        gms_composite *c = &sim->comps[r->composite];
+        gms_stack *c = &sim->bd->stack[r->composite];
         if (tm >= 0) c->tmethod = tm;
         if (wm >= 0) c->wmethod = wm;
         if (qm >= 0) c->qmethod = qm;
     }
-    sim->order_dirty = 1;   /* run grouping depends on methods */
+    sim->bd->order_dirty = 1;   /* run grouping depends on methods */
     return 0;
 }
 
 void gms_body_methods(const gms_sim *sim, int b, int *tm, int *wm, int *qm)
 {
-    const gms_body_rec *r = &sim->body[b];
-    if (tm) *tm = r->tframe >= 0 ? r->tmethod : -1;
-    if (wm) *wm = r->rframe >= 0 ? r->wmethod : -1;
-    if (qm) *qm = r->rframe >= 0 ? r->qmethod : -1;
+    const gms_body_st *r = &sim->body[b];
+    const gms_body_cfg *r_c = &sim->bd->cfg[b];
+    if (tm) *tm = r_c->tframe >= 0 ? r->tmethod : -1;
+    if (wm) *wm = r_c->rframe >= 0 ? r->wmethod : -1;
+    if (qm) *qm = r_c->rframe >= 0 ? r->qmethod : -1;
 }
 
-int gms_body_tframe(const gms_sim *sim, int b) { return valid_body(sim, b) ? sim->body[b].tframe : -1; }
-int gms_body_rframe(const gms_sim *sim, int b) { return valid_body(sim, b) ? sim->body[b].rframe : -1; }
-int gms_body_qframe(const gms_sim *sim, int b) { return valid_body(sim, b) ? sim->body[b].qframe : -1; }
-
-int gms_body_state(const gms_sim *sim, int b, gms_state *st)
-{
-    if (!valid_body(sim, b)) return 0;
-    const gms_body_rec *r = &sim->body[b];
-    int valid = 0;
-    if (r->tslot >= 0 && sim->tring[0]) {
-        const double *s = sim->tring[0] + (size_t)r->tslot * GMS_TS;
-        gms_v3_copy(st->r, s);
-        gms_v3_copy(st->v, s + 3);
-        valid |= 1;
-    }
-    if (r->rslot >= 0 && sim->rring[0]) {
-        const double *s = sim->rring[0] + (size_t)r->rslot * GMS_RS;
-        gms_q_canonical(st->q, s);
-        gms_v3_copy(st->w, s + 4);
-        valid |= 2;
-    }
-    return valid;
-}
+int gms_body_tframe(const gms_sim *sim, int b) { return valid_body(sim, b) ? sim->bd->cfg[b].tframe : -1; }
+int gms_body_rframe(const gms_sim *sim, int b) { return valid_body(sim, b) ? sim->bd->cfg[b].rframe : -1; }
+int gms_body_qframe(const gms_sim *sim, int b) { return valid_body(sim, b) ? sim->bd->cfg[b].qframe : -1; }
 
 int gms_body_mass(const gms_sim *sim, int b, double *m, double cg[3], double J[9])
 {
     if (!valid_body(sim, b)) return -1;
-    const gms_body_rec *r = &sim->body[b];
+    const gms_body_st *r = &sim->body[b];
     if (m) *m = r->mass;
     if (cg) gms_v3_copy(cg, r->cg);
     if (J) gms_m3_copy(J, r->J);
@@ -307,10 +293,10 @@ int gms_body_mass(const gms_sim *sim, int b, double *m, double cg[3], double J[9
 
 int gms_body_cg_frame(const gms_sim *sim, int b)
 {
-    if (!valid_body(sim, b) || sim->body[b].mprop < 0) return -1;
-    const gms_comp_rec *root = &sim->comp[sim->body[b].mprop];
+    if (!valid_body(sim, b) || sim->bd->cfg[b].mprop < 0) return -1;
+    const gms_comp *root = &sim->bd->comp[sim->bd->cfg[b].mprop];
     if (root->cg_frame >= 0) return root->cg_frame;
-    return root->next >= 0 ? sim->comp[root->next].cg_frame : root->frame;
+    return root->next >= 0 ? sim->bd->comp[root->next].cg_frame : root->frame;
 }
 
 int gms_body_force(const gms_sim *sim, int b, double f[3], double mom[3])
@@ -321,35 +307,58 @@ int gms_body_force(const gms_sim *sim, int b, double f[3], double mom[3])
     return 0;
 }
 
-void gms_body_free_(gms_sim *sim)
+int gms_bodies_init_(gms_sim *sim)
 {
-    for (int i = 0; i < sim->nbody; i++) free(sim->body[i].stage_models);
+    gms_bodies *bd = calloc(1, sizeof *bd);
+    if (!bd) return GMS_ENOMEM;
+    sim->bd = bd;
+    bd->comp_free = -1;
+    bd->root_child = bd->root_last = -1;
+    bd->grav_on = 1;
+    bd->grav_degree = 2;
+    return 0;
+}
+
+void gms_bodies_free_(gms_sim *sim)
+{
+    gms_bodies *bd = sim->bd;
+    if (!bd) return;
+    free(bd->cfg);
+    free(bd->lk);
     free(sim->body);
-    free(sim->order);
-    free(sim->comps);
+    free(bd->comp);
+    free(bd->stack);
+    gms_names_free(&bd->names);
+    gms_names_free(&bd->comp_names);
+    free(bd);
+    sim->bd = NULL;
     sim->body = NULL;
-    sim->order = NULL;
-    sim->comps = NULL;
+}
+
+void gms_body_add_stage_(gms_sim *sim, int b)
+{
+    sim->bd->lk[b].nstage++;
+    sim->bd->order_dirty = 1;
 }
 
 /* Class-2 transform from a state: rotation of Q_FR, rate w, and the CG
  * position (and velocity) in R when the body has a translational state. */
 void gms_body_push_attitude_(gms_sim *sim, int b, const double *ts, const double *rs, double t)
 {
-    gms_body_rec *r = &sim->body[b];
-    if (r->xf_att < 0 || !rs) return;
+    gms_body_lk *r_k = &sim->bd->lk[b];
+    if (r_k->xf_att < 0 || !rs) return;
     gms_xf v;
     gms_q_to_m3(v.M, rs);
     gms_v3_copy(v.w, rs + 4);
     memset(v.d, 0, sizeof v.d);
     memset(v.dd, 0, sizeof v.dd);
     if (ts) {
-        if (r->xf_tq >= 0) {
+        if (r_k->xf_tq >= 0) {
             /* Tstate and Quat frames are related by constants; the relation
              * may be a generated inverse or chain, whose stored value is only
              * current once evaluated */
-            const gms_xf *c = gms_xform_eval(sim, r->xf_tq, t);
-            if (!c) c = &sim->xf[r->xf_tq].v;
+            const gms_xf *c = gms_xform_eval(sim, r_k->xf_tq, t);
+            if (!c) c = &sim->fr->xs[r_k->xf_tq].v;
             gms_xf_point(c, ts, v.d);
             gms_xf_vector(c, ts + 3, v.dd);
         } else {
@@ -357,5 +366,5 @@ void gms_body_push_attitude_(gms_sim *sim, int b, const double *ts, const double
             gms_v3_copy(v.dd, ts + 3);
         }
     }
-    gms_xform_set_value_(sim, r->xf_att, &v, t);
+    gms_xform_set_value_(sim, r_k->xf_att, &v, t);
 }

@@ -3,14 +3,14 @@
  * resource functions are generic over the component type; only zeroing and
  * adding are type specific.  Frame conversion happens here, in the
  * summation, so models never need to know which body they drive. */
-#include "internal.h"
+#include "body/body.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 static int valid_comp(const gms_sim *sim, int c)
 {
-    return c >= 0 && c < sim->ncomp && sim->comp[c].in_use;
+    return c >= 0 && c < sim->bd->ncomp && sim->bd->comp[c].in_use;
 }
 
 static const char *type_name(int t)
@@ -25,16 +25,16 @@ int gms_comp_alloc(gms_sim *sim, int type, const char *name, int frame)
     if (frame < 0 || frame >= gms_frame_count(sim))
         return gms_err_(sim, GMS_EINPUT, "component \"%s\": bad frame", name ? name : "");
     int id;
-    if (sim->comp_free >= 0) {
-        id = sim->comp_free;
-        sim->comp_free = sim->comp[id].next;
+    if (sim->bd->comp_free >= 0) {
+        id = sim->bd->comp_free;
+        sim->bd->comp_free = sim->bd->comp[id].next;
     } else {
-        gms_comp_rec *c = gms_grow_(sim->comp, &sim->comp_cap, sim->ncomp + 1, sizeof *c);
+        gms_comp *c = gms_grow_(sim->bd->comp, &sim->bd->comp_cap, sim->bd->ncomp + 1, sizeof *c);
         if (!c) return gms_err_(sim, GMS_ENOMEM, "out of memory");
-        sim->comp = c;
-        id = sim->ncomp++;
+        sim->bd->comp = c;
+        id = sim->bd->ncomp++;
     }
-    gms_comp_rec *r = &sim->comp[id];
+    gms_comp *r = &sim->bd->comp[id];
     memset(r, 0, sizeof *r);
     r->type = type;
     r->frame = frame;
@@ -45,8 +45,8 @@ int gms_comp_alloc(gms_sim *sim, int type, const char *name, int frame)
     r->xf_axes = r->xf_cg = r->xf_pt = -1;
     r->name = -1;
     if (name && *name) {
-        int n = gms_names_find(&sim->comp_names, name);
-        if (n < 0) n = gms_names_add(&sim->comp_names, name);
+        int n = gms_names_find(&sim->bd->comp_names, name);
+        if (n < 0) n = gms_names_add(&sim->bd->comp_names, name);
         if (n < 0) return gms_err_(sim, GMS_ENOMEM, "out of memory");
         r->name = n;
     }
@@ -56,38 +56,38 @@ int gms_comp_alloc(gms_sim *sim, int type, const char *name, int frame)
 int gms_comp_unlink(gms_sim *sim, int c)
 {
     if (!valid_comp(sim, c)) return gms_err_(sim, GMS_EINPUT, "bad component id %d", c);
-    gms_comp_rec *r = &sim->comp[c];
+    gms_comp *r = &sim->bd->comp[c];
     if (r->is_root) return gms_err_(sim, GMS_EINPUT, "a summation element cannot be unlinked");
     /* unlinking what is not linked is a caller's mistake: say so */
     if (r->root < 0) return gms_err_(sim, GMS_EINPUT, "component \"%s\" is not linked", gms_comp_name(sim, c));
-    for (int p = r->root; p >= 0; p = sim->comp[p].next) {
-        if (sim->comp[p].next == c) {
-            sim->comp[p].next = r->next;
+    for (int p = r->root; p >= 0; p = sim->bd->comp[p].next) {
+        if (sim->bd->comp[p].next == c) {
+            sim->bd->comp[p].next = r->next;
             break;
         }
     }
     r->next = -1;
     r->root = -1;
-    if (r->type == GMS_COMP_MASS) sim->mass_version++;
+    if (r->type == GMS_COMP_MASS) sim->bd->mass_version++;
     return 0;
 }
 
 int gms_comp_free(gms_sim *sim, int c)
 {
     if (!valid_comp(sim, c)) return gms_err_(sim, GMS_EINPUT, "bad component id %d", c);
-    if (sim->comp[c].is_root) return gms_err_(sim, GMS_EINPUT, "a summation element cannot be freed");
-    if (sim->comp[c].root >= 0) gms_comp_unlink(sim, c);
-    sim->comp[c].in_use = 0;
-    sim->comp[c].next = sim->comp_free;
-    sim->comp_free = c;
+    if (sim->bd->comp[c].is_root) return gms_err_(sim, GMS_EINPUT, "a summation element cannot be freed");
+    if (sim->bd->comp[c].root >= 0) gms_comp_unlink(sim, c);
+    sim->bd->comp[c].in_use = 0;
+    sim->bd->comp[c].next = sim->bd->comp_free;
+    sim->bd->comp_free = c;
     return 0;
 }
 
 /* transforms a linked component needs, looked up once */
 static int comp_resolve(gms_sim *sim, int c)
 {
-    gms_comp_rec *r = &sim->comp[c], *root = &sim->comp[r->root];
-    gms_body_rec *b = &sim->body[root->body];
+    gms_comp *r = &sim->bd->comp[c], *root = &sim->bd->comp[r->root];
+    gms_body_cfg *b_c = &sim->bd->cfg[root->body];
     r->xf_axes = gms_xform_lookup(sim, root->frame, r->frame);
     if (r->xf_axes < 0) return r->xf_axes;
     if (r->type == GMS_COMP_MASS) {
@@ -96,10 +96,10 @@ static int comp_resolve(gms_sim *sim, int c)
         if (r->xf_cg < 0) return r->xf_cg;
     }
     if (r->type == GMS_COMP_FORCE && r->has_point) {
-        if (b->rframe < 0)
+        if (b_c->rframe < 0)
             return gms_err_(sim, GMS_EINPUT, "force \"%s\" has a point of application but body \"%s\" "
                             "has no rotational state", gms_comp_name(sim, c), gms_body_name(sim, root->body));
-        r->xf_pt = gms_xform_lookup(sim, b->rframe, r->frame);
+        r->xf_pt = gms_xform_lookup(sim, b_c->rframe, r->frame);
         if (r->xf_pt < 0) return r->xf_pt;
     }
     return 0;
@@ -109,7 +109,7 @@ int gms_comp_link(gms_sim *sim, int root, int c)
 {
     if (!valid_comp(sim, root) || !valid_comp(sim, c))
         return gms_err_(sim, GMS_EINPUT, "bad component id");
-    gms_comp_rec *rr = &sim->comp[root], *r = &sim->comp[c];
+    gms_comp *rr = &sim->bd->comp[root], *r = &sim->bd->comp[c];
     if (!rr->is_root) return gms_err_(sim, GMS_EINPUT, "component \"%s\" is not a summation element",
                                       gms_comp_name(sim, root));
     if (r->is_root) return gms_err_(sim, GMS_EINPUT, "a summation element cannot be linked into a chain");
@@ -120,11 +120,11 @@ int gms_comp_link(gms_sim *sim, int root, int c)
     if (r->root >= 0) return gms_err_(sim, GMS_EINPUT, "component \"%s\" is already linked",
                                       gms_comp_name(sim, c));
     int last = root;
-    while (sim->comp[last].next >= 0) last = sim->comp[last].next;
-    sim->comp[last].next = c;
+    while (sim->bd->comp[last].next >= 0) last = sim->bd->comp[last].next;
+    sim->bd->comp[last].next = c;
     r->next = -1;
     r->root = root;
-    if (r->type == GMS_COMP_MASS) sim->mass_version++;
+    if (r->type == GMS_COMP_MASS) sim->bd->mass_version++;
     if (sim->linked) {
         int rc = comp_resolve(sim, c);
         if (rc) {
@@ -135,14 +135,14 @@ int gms_comp_link(gms_sim *sim, int root, int c)
     return 0;
 }
 
-int gms_comp_type(const gms_sim *sim, int c) { return valid_comp(sim, c) ? sim->comp[c].type : -1; }
+int gms_comp_type(const gms_sim *sim, int c) { return valid_comp(sim, c) ? sim->bd->comp[c].type : -1; }
 const char *gms_comp_name(const gms_sim *sim, int c)
 {
-    if (!valid_comp(sim, c) || sim->comp[c].name < 0) return "(unnamed)";
-    return sim->comp_names.name[sim->comp[c].name];
+    if (!valid_comp(sim, c) || sim->bd->comp[c].name < 0) return "(unnamed)";
+    return sim->bd->comp_names.name[sim->bd->comp[c].name];
 }
-int gms_comp_frame(const gms_sim *sim, int c) { return valid_comp(sim, c) ? sim->comp[c].frame : -1; }
-int gms_comp_next(const gms_sim *sim, int c) { return valid_comp(sim, c) ? sim->comp[c].next : -1; }
+int gms_comp_frame(const gms_sim *sim, int c) { return valid_comp(sim, c) ? sim->bd->comp[c].frame : -1; }
+int gms_comp_next(const gms_sim *sim, int c) { return valid_comp(sim, c) ? sim->bd->comp[c].next : -1; }
 
 /* Inertia must be symmetric positive definite with principal moments that
  * satisfy the triangle inequalities. */
@@ -169,10 +169,10 @@ static int sym_eig(const double J[9], double e[3])
 
 int gms_comp_set_mass(gms_sim *sim, int c, double m, const double cg[3], int cg_frame, const double J[6])
 {
-    if (!valid_comp(sim, c) || sim->comp[c].type != GMS_COMP_MASS)
+    if (!valid_comp(sim, c) || sim->bd->comp[c].type != GMS_COMP_MASS)
         return gms_err_(sim, GMS_EINPUT, "not a mass component");
     if (!isfinite(m) || m < 0) return gms_err_(sim, GMS_EINPUT, "mass must be finite and >= 0 (got %g)", m);
-    gms_comp_rec *r = &sim->comp[c];
+    gms_comp *r = &sim->bd->comp[c];
     if (J) {
         double full[9], e[3];
         for (int i = 0; i < 6; i++)
@@ -192,7 +192,7 @@ int gms_comp_set_mass(gms_sim *sim, int c, double m, const double cg[3], int cg_
         memcpy(r->J, J, sizeof r->J);
     }
     r->m = m;
-    sim->mass_version++;
+    sim->bd->mass_version++;
     if (cg) {
         if (!isfinite(cg[0]) || !isfinite(cg[1]) || !isfinite(cg[2]))
             return gms_err_(sim, GMS_EINPUT, "non-finite CG");
@@ -205,9 +205,9 @@ int gms_comp_set_mass(gms_sim *sim, int c, double m, const double cg[3], int cg_
 
 int gms_comp_set_vector(gms_sim *sim, int c, const double v[3], const double point[3])
 {
-    if (!valid_comp(sim, c) || sim->comp[c].type == GMS_COMP_MASS)
+    if (!valid_comp(sim, c) || sim->bd->comp[c].type == GMS_COMP_MASS)
         return gms_err_(sim, GMS_EINPUT, "not a force or moment component");
-    gms_comp_rec *r = &sim->comp[c];
+    gms_comp *r = &sim->bd->comp[c];
     if (v) gms_v3_copy(r->v, v);
     if (point) {
         if (r->type != GMS_COMP_FORCE) return gms_err_(sim, GMS_EINPUT, "only forces have a point of application");
@@ -222,8 +222,8 @@ int gms_comp_set_vector(gms_sim *sim, int c, const double v[3], const double poi
     return 0;
 }
 
-double *gms_comp_vector(gms_sim *sim, int c) { return valid_comp(sim, c) ? sim->comp[c].v : NULL; }
-double *gms_comp_point(gms_sim *sim, int c) { return valid_comp(sim, c) ? sim->comp[c].p : NULL; }
+double *gms_comp_vector(gms_sim *sim, int c) { return valid_comp(sim, c) ? sim->bd->comp[c].v : NULL; }
+double *gms_comp_point(gms_sim *sim, int c) { return valid_comp(sim, c) ? sim->bd->comp[c].p : NULL; }
 
 /* summation elements */
 static int set_root(gms_sim *sim, int b, int type, const char *name, int frame, int *slot)
@@ -234,43 +234,43 @@ static int set_root(gms_sim *sim, int b, int type, const char *name, int frame, 
                         gms_body_name(sim, b), type_name(type));
     int c = gms_comp_alloc(sim, type, name, frame);
     if (c < 0) return c;
-    sim->comp[c].is_root = 1;
-    sim->comp[c].body = b;
-    sim->comp[c].root = c;
-    sim->comp[c].cg_frame = -1;
+    sim->bd->comp[c].is_root = 1;
+    sim->bd->comp[c].body = b;
+    sim->bd->comp[c].root = c;
+    sim->bd->comp[c].cg_frame = -1;
     *slot = c;
     return c;
 }
 
 int gms_body_set_mprop(gms_sim *sim, int b, const char *name, int frame)
 {
-    return set_root(sim, b, GMS_COMP_MASS, name, frame, &sim->body[b].mprop);
+    return set_root(sim, b, GMS_COMP_MASS, name, frame, &sim->bd->cfg[b].mprop);
 }
 int gms_body_set_fvect(gms_sim *sim, int b, const char *name, int frame)
 {
-    return set_root(sim, b, GMS_COMP_FORCE, name, frame, &sim->body[b].fvect);
+    return set_root(sim, b, GMS_COMP_FORCE, name, frame, &sim->bd->cfg[b].fvect);
 }
 int gms_body_set_mvect(gms_sim *sim, int b, const char *name, int frame)
 {
-    return set_root(sim, b, GMS_COMP_MOMENT, name, frame, &sim->body[b].mvect);
+    return set_root(sim, b, GMS_COMP_MOMENT, name, frame, &sim->bd->cfg[b].mvect);
 }
-int gms_body_mprop(const gms_sim *sim, int b) { return sim->body[b].mprop; }
-int gms_body_fvect(const gms_sim *sim, int b) { return sim->body[b].fvect; }
-int gms_body_mvect(const gms_sim *sim, int b) { return sim->body[b].mvect; }
+int gms_body_mprop(const gms_sim *sim, int b) { return sim->bd->cfg[b].mprop; }
+int gms_body_fvect(const gms_sim *sim, int b) { return sim->bd->cfg[b].fvect; }
+int gms_body_mvect(const gms_sim *sim, int b) { return sim->bd->cfg[b].mvect; }
 
 /* At link: the CG frame of each mass chain is that of its first component
  * (the structural frame), and every linked component gets its transforms. */
 int gms_comp_link_all_(gms_sim *sim)
 {
     for (int b = 0; b < sim->nbody; b++) {
-        int roots[3] = {sim->body[b].mprop, sim->body[b].fvect, sim->body[b].mvect};
+        int roots[3] = {sim->bd->cfg[b].mprop, sim->bd->cfg[b].fvect, sim->bd->cfg[b].mvect};
         for (int k = 0; k < 3; k++) {
             int rt = roots[k];
             if (rt < 0) continue;
-            gms_comp_rec *root = &sim->comp[rt];
+            gms_comp *root = &sim->bd->comp[rt];
             if (k == 0 && root->cg_frame < 0)
-                root->cg_frame = root->next >= 0 ? sim->comp[root->next].cg_frame : root->frame;
-            for (int c = root->next; c >= 0; c = sim->comp[c].next) {
+                root->cg_frame = root->next >= 0 ? sim->bd->comp[root->next].cg_frame : root->frame;
+            for (int c = root->next; c >= 0; c = sim->bd->comp[c].next) {
                 int rc = comp_resolve(sim, c);
                 if (rc) return rc;
             }
@@ -279,27 +279,23 @@ int gms_comp_link_all_(gms_sim *sim)
     return 0;
 }
 
-void gms_comp_free_all_(gms_sim *sim)
-{
-    free(sim->comp);
-    sim->comp = NULL;
-    sim->ncomp = sim->comp_cap = 0;
-}
 
 /* Mass summation: masses add, the CG is the mass-weighted mean in the
  * structural frame, inertias are rotated into the summation axes (M J M')
  * and moved to the total CG (parallel-axis theorem). */
 int gms_comp_sum_mass_(gms_sim *sim, int b)
 {
-    gms_body_rec *br = &sim->body[b];
-    if (br->mprop < 0) {
+    gms_body_st *br = &sim->body[b];
+    gms_body_cfg *br_c = &sim->bd->cfg[b];
+    gms_body_lk *br_k = &sim->bd->lk[b];
+    if (br_c->mprop < 0) {
         br->mass = 0;
         return 0;
     }
     /* nothing changed since the last sum: a chain whose components and
      * frame relations are constant keeps its totals */
-    if (br->mass_const && br->mass_seen == sim->mass_version) return 0;
-    gms_comp_rec *root = &sim->comp[br->mprop];
+    if (br_k->mass_const && br->mass_seen == sim->bd->mass_version) return 0;
+    gms_comp *root = &sim->bd->comp[br_c->mprop];
     double t = gms_sim_time(sim);
     const int was_massive = br->mass > 0;
     if (root->next < 0) {
@@ -314,8 +310,8 @@ int gms_comp_sum_mass_(gms_sim *sim, int b)
         double cgs[GMS_COMPOSITE_MEMBERS * 8][3];
         int n = 0;
         /* pass 1: masses and CGs in the structural frame */
-        for (int c = root->next; c >= 0; c = sim->comp[c].next, n++) {
-            gms_comp_rec *r = &sim->comp[c];
+        for (int c = root->next; c >= 0; c = sim->bd->comp[c].next, n++) {
+            gms_comp *r = &sim->bd->comp[c];
             const gms_xf *x = gms_xform_eval(sim, r->xf_cg, t);
             if (!x) return GMS_ERUN;
             double p[3];
@@ -328,13 +324,13 @@ int gms_comp_sum_mass_(gms_sim *sim, int b)
         if (m > 0) gms_v3_scale(cg, mc, 1.0 / m);
         /* pass 2: inertias about the total CG in the summation axes */
         double Jt[9] = {0};
-        const gms_xf *fs = br->xf_fs >= 0 ? gms_xform_eval(sim, br->xf_fs, t) : NULL;
+        const gms_xf *fs = br_k->xf_fs >= 0 ? gms_xform_eval(sim, br_k->xf_fs, t) : NULL;
         double Rfs[9];
         if (fs) gms_m3_copy(Rfs, fs->M);
         else gms_m3_identity(Rfs);
         n = 0;
-        for (int c = root->next; c >= 0; c = sim->comp[c].next, n++) {
-            gms_comp_rec *r = &sim->comp[c];
+        for (int c = root->next; c >= 0; c = sim->bd->comp[c].next, n++) {
+            gms_comp *r = &sim->bd->comp[c];
             double Ji[9], R9[9], T[9], p[3];
             gms_m3_from_sym(Ji, r->J);
             const gms_xf *x = gms_xform_eval(sim, r->xf_axes, t);
@@ -359,14 +355,13 @@ int gms_comp_sum_mass_(gms_sim *sim, int b)
         gms_v3_copy(br->cg, cg);
         gms_m3_copy(br->J, Jt);
     }
-    br->cg_frame = root->cg_frame;
     /* whether forces act at all decides the particle path */
-    if ((br->mass > 0) != was_massive) sim->order_dirty = 1;
+    if ((br->mass > 0) != was_massive) sim->bd->order_dirty = 1;
     /* inertia in the rotational state axes, for Euler's equations */
-    if (br->rframe >= 0 && br->mass > 0) {
+    if (br_c->rframe >= 0 && br->mass > 0) {
         double Jr[9];
-        if (br->xf_rf >= 0) {
-            const gms_xf *x = gms_xform_eval(sim, br->xf_rf, t);
+        if (br_k->xf_rf >= 0) {
+            const gms_xf *x = gms_xform_eval(sim, br_k->xf_rf, t);
             if (!x) return GMS_ERUN;
             double T[9];
             gms_m3_mul(T, x->M, br->J);
@@ -381,15 +376,15 @@ int gms_comp_sum_mass_(gms_sim *sim, int b)
     }
     /* forward the CG to the class-3 transform (only when it moved, so
      * dependent transforms are not refreshed needlessly) */
-    if (br->xf_cgx >= 0) {
-        gms_xform_rec *x = &sim->xf[br->xf_cgx];
-        if (x->v.d[0] != br->cg[0] || x->v.d[1] != br->cg[1] || x->v.d[2] != br->cg[2]) {
-            gms_xf v = x->v;
+    if (br_k->xf_cgx >= 0) {
+        gms_xform_st *x_s = &sim->fr->xs[br_k->xf_cgx];
+        if (x_s->v.d[0] != br->cg[0] || x_s->v.d[1] != br->cg[1] || x_s->v.d[2] != br->cg[2]) {
+            gms_xf v = x_s->v;
             gms_v3_copy(v.d, br->cg);
-            gms_xform_set_value_(sim, br->xf_cgx, &v, t);
+            gms_xform_set_value_(sim, br_k->xf_cgx, &v, t);
         }
     }
-    br->mass_seen = sim->mass_version;
+    br->mass_seen = sim->bd->mass_version;
     return 0;
 }
 
@@ -398,14 +393,16 @@ int gms_comp_sum_mass_(gms_sim *sim, int b)
  * Rstate frame, including moments of forces with points of application. */
 int gms_comp_sum_forces_(gms_sim *sim, int b, double t, double FT[3], double MR[3])
 {
-    gms_body_rec *br = &sim->body[b];
+    gms_body_st *br = &sim->body[b];
+    gms_body_cfg *br_c = &sim->bd->cfg[b];
+    gms_body_lk *br_k = &sim->bd->lk[b];
     double Ff[3] = {0, 0, 0}, Mm[3] = {0, 0, 0}, Mi[3] = {0, 0, 0};
     int have_point = 0;
-    if (br->fvect >= 0) {
-        gms_comp_rec *root = &sim->comp[br->fvect];
+    if (br_c->fvect >= 0) {
+        gms_comp *root = &sim->bd->comp[br_c->fvect];
         if (root->next < 0) gms_v3_copy(Ff, root->v);
-        for (int c = root->next; c >= 0; c = sim->comp[c].next) {
-            gms_comp_rec *r = &sim->comp[c];
+        for (int c = root->next; c >= 0; c = sim->bd->comp[c].next) {
+            gms_comp *r = &sim->bd->comp[c];
             /* idle jets and the like cost a test, not a conversion */
             if (r->v[0] == 0 && r->v[1] == 0 && r->v[2] == 0) continue;
             const gms_xf *x = gms_xform_eval(sim, r->xf_axes, t);
@@ -423,8 +420,8 @@ int gms_comp_sum_forces_(gms_sim *sim, int b, double t, double FT[3], double MR[
                     have_point = 1;
                     /* the CG in body axes: zero when the Rstate frame's
                      * origin is the CG, as it should be */
-                    if (br->xf_cgr >= 0) {
-                        const gms_xf *z = gms_xform_eval(sim, br->xf_cgr, t);
+                    if (br_k->xf_cgr >= 0) {
+                        const gms_xf *z = gms_xform_eval(sim, br_k->xf_cgr, t);
                         if (!z) return GMS_ERUN;
                         gms_xf_point(z, br->cg, br->cg_r);
                     } else {
@@ -437,11 +434,11 @@ int gms_comp_sum_forces_(gms_sim *sim, int b, double t, double FT[3], double MR[
             }
         }
     }
-    if (br->mvect >= 0) {
-        gms_comp_rec *root = &sim->comp[br->mvect];
+    if (br_c->mvect >= 0) {
+        gms_comp *root = &sim->bd->comp[br_c->mvect];
         if (root->next < 0) gms_v3_copy(Mm, root->v);
-        for (int c = root->next; c >= 0; c = sim->comp[c].next) {
-            gms_comp_rec *r = &sim->comp[c];
+        for (int c = root->next; c >= 0; c = sim->bd->comp[c].next) {
+            gms_comp *r = &sim->bd->comp[c];
             if (r->v[0] == 0 && r->v[1] == 0 && r->v[2] == 0) continue;
             const gms_xf *x = gms_xform_eval(sim, r->xf_axes, t);
             if (!x) return GMS_ERUN;
@@ -453,8 +450,8 @@ int gms_comp_sum_forces_(gms_sim *sim, int b, double t, double FT[3], double MR[
     gms_v3_copy(br->F, Ff);
     gms_v3_copy(br->Mo, Mm);
     if (FT) {
-        if (br->fvect >= 0 && br->xf_force >= 0 && (Ff[0] != 0 || Ff[1] != 0 || Ff[2] != 0)) {
-            const gms_xf *x = gms_xform_eval(sim, br->xf_force, t);
+        if (br_c->fvect >= 0 && br_k->xf_force >= 0 && (Ff[0] != 0 || Ff[1] != 0 || Ff[2] != 0)) {
+            const gms_xf *x = gms_xform_eval(sim, br_k->xf_force, t);
             if (!x) return GMS_ERUN;
             gms_m3_vec(FT, x->M, Ff);
         } else {
@@ -463,8 +460,8 @@ int gms_comp_sum_forces_(gms_sim *sim, int b, double t, double FT[3], double MR[
     }
     if (MR) {
         gms_v3_copy(MR, Mi);
-        if (br->mvect >= 0 && br->xf_mom >= 0 && (Mm[0] != 0 || Mm[1] != 0 || Mm[2] != 0)) {
-            const gms_xf *x = gms_xform_eval(sim, br->xf_mom, t);
+        if (br_c->mvect >= 0 && br_k->xf_mom >= 0 && (Mm[0] != 0 || Mm[1] != 0 || Mm[2] != 0)) {
+            const gms_xf *x = gms_xform_eval(sim, br_k->xf_mom, t);
             if (!x) return GMS_ERUN;
             double m[3];
             gms_m3_vec(m, x->M, Mm);
@@ -473,3 +470,16 @@ int gms_comp_sum_forces_(gms_sim *sim, int b, double t, double FT[3], double MR[
     }
     return 0;
 }
+
+int gms_comp_mass(const gms_sim *sim, int c, double *m, double cg[3], int *cg_frame, double J[6])
+{
+    if (!valid_comp(sim, c) || sim->bd->comp[c].type != GMS_COMP_MASS) return -1;
+    const gms_comp *r = &sim->bd->comp[c];
+    if (m) *m = r->m;
+    if (cg) gms_v3_copy(cg, r->cg);
+    if (cg_frame) *cg_frame = r->cg_frame;
+    if (J) memcpy(J, r->J, sizeof r->J);
+    return 0;
+}
+
+int gms_comp_has_point(const gms_sim *sim, int c) { return valid_comp(sim, c) && sim->bd->comp[c].has_point; }

@@ -2,7 +2,7 @@
  * true, and named quantities ("Body.x", "Radar.range") that conditions,
  * logging and telemetry share.  The paper: the initialization calls "might
  * also be used during execution to dynamically reconfigure the simulation". */
-#include "internal.h"
+#include "exec/exec.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -37,9 +37,9 @@ static double body_field(const gms_sim *sim, int b, int f)
 
 void gms_body_quantities_(gms_sim *sim)
 {
-    sim->qty_time = gms_sim_time(sim);
-    sim->qty_elapsed = sim->qty_time - sim->t0;
-    for (struct gms_qblock *q = sim->qblocks; q; q = q->next)
+    sim->ex->qty_time = gms_sim_time(sim);
+    sim->ex->qty_elapsed = sim->ex->qty_time - sim->t0;
+    for (struct gms_qblock *q = sim->ex->qblocks; q; q = q->next)
         for (int i = 0; i < q->n; i++) q->value[i] = body_field(sim, q->body[i], q->field[i]);
 }
 
@@ -47,8 +47,8 @@ const double *gms_sim_quantity(gms_sim *sim, const char *object, const char *fie
 {
     if (!strcmp(object, "sim") && gms_body_find(sim, object) < 0 && gms_model_find(sim, object) < 0) {
         /* the simulation itself: "sim".time (absolute), "sim".elapsed */
-        if (!strcasecmp(field, "time")) return &sim->qty_time;
-        if (!strcasecmp(field, "elapsed")) return &sim->qty_elapsed;
+        if (!strcasecmp(field, "time")) return &sim->ex->qty_time;
+        if (!strcasecmp(field, "elapsed")) return &sim->ex->qty_elapsed;
         gms_err_(sim, GMS_EINPUT, "\"sim\" has no quantity \"%s\" (it has time, elapsed)", field);
         return NULL;
     }
@@ -61,18 +61,18 @@ const double *gms_sim_quantity(gms_sim *sim, const char *object, const char *fie
                      "wx wy wz mass attached)", object, field);
             return NULL;
         }
-        for (struct gms_qblock *q = sim->qblocks; q; q = q->next)
+        for (struct gms_qblock *q = sim->ex->qblocks; q; q = q->next)
             for (int i = 0; i < q->n; i++)
                 if (q->body[i] == b && q->field[i] == f) return &q->value[i];
-        struct gms_qblock *q = sim->qblocks;
+        struct gms_qblock *q = sim->ex->qblocks;
         if (!q || q->n == QBLOCK) {
             q = calloc(1, sizeof *q);
             if (!q) {
                 gms_err_(sim, GMS_ENOMEM, "out of memory");
                 return NULL;
             }
-            q->next = sim->qblocks;
-            sim->qblocks = q;
+            q->next = sim->ex->qblocks;
+            sim->ex->qblocks = q;
         }
         q->body[q->n] = b;
         q->field[q->n] = f;
@@ -102,13 +102,13 @@ const double *gms_sim_quantity(gms_sim *sim, const char *object, const char *fie
 
 void gms_quantity_free_(gms_sim *sim)
 {
-    struct gms_qblock *q = sim->qblocks;
+    struct gms_qblock *q = sim->ex->qblocks;
     while (q) {
         struct gms_qblock *n = q->next;
         free(q);
         q = n;
     }
-    sim->qblocks = NULL;
+    sim->ex->qblocks = NULL;
 }
 
 /* ------------------------------------------------------- events */
@@ -117,26 +117,26 @@ int gms_event_add(gms_sim *sim, const gms_event *ev)
     if (ev->kind == GMS_EVENT_AT && !isfinite(ev->time))
         return gms_err_(sim, GMS_EINPUT, "event time must be finite");
     if (ev->kind == GMS_EVENT_WHEN && !ev->cond) return gms_err_(sim, GMS_EINPUT, "event without condition");
-    gms_event *e = gms_grow_(sim->events, &sim->event_cap, sim->nevent + 1, sizeof *e);
+    gms_event *e = gms_grow_(sim->ex->events, &sim->ex->event_cap, sim->ex->nevent + 1, sizeof *e);
     if (!e) return gms_err_(sim, GMS_ENOMEM, "out of memory");
-    sim->events = e;
-    e[sim->nevent] = *ev;
-    e[sim->nevent].fired = 0;
-    e[sim->nevent].was_true = 0;
+    sim->ex->events = e;
+    e[sim->ex->nevent] = *ev;
+    e[sim->ex->nevent].fired = 0;
+    e[sim->ex->nevent].was_true = 0;
     /* times off the step grid are rounded to the nearest step; a time
      * beyond any step a run can count (2^53) or before TimeIC never fires,
      * and is kept out of llround's range */
     if (ev->kind == GMS_EVENT_AT) {
         double n = (ev->time - sim->t0) / sim->h;
-        e[sim->nevent].step = !(n < 9007199254740992.0) ? INT64_MAX : n < -1 ? -1 : (int64_t)llround(n);
+        e[sim->ex->nevent].step = !(n < 9007199254740992.0) ? INT64_MAX : n < -1 ? -1 : (int64_t)llround(n);
     }
-    return sim->nevent++;
+    return sim->ex->nevent++;
 }
 
-int gms_event_count(const gms_sim *sim) { return sim->nevent; }
+int gms_event_count(const gms_sim *sim) { return sim->ex->nevent; }
 const gms_event *gms_event_get(const gms_sim *sim, int i)
 {
-    return (i >= 0 && i < sim->nevent) ? &sim->events[i] : NULL;
+    return (i >= 0 && i < sim->ex->nevent) ? &sim->ex->events[i] : NULL;
 }
 
 void gms_sim_set_log(gms_sim *sim, gms_log_fn fn, void *ctx)
@@ -243,8 +243,8 @@ static int event_fault(gms_sim *sim, const gms_event *e, int status, const char 
  * become true since the last cycle (edge-triggered). */
 int gms_event_run_(gms_sim *sim)
 {
-    for (int i = 0; i < sim->nevent; i++) {
-        gms_event *e = &sim->events[i];
+    for (int i = 0; i < sim->ex->nevent; i++) {
+        gms_event *e = &sim->ex->events[i];
         if (e->fired && e->once) continue;
         int fire = 0;
         if (e->kind == GMS_EVENT_AT) {

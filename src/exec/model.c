@@ -2,7 +2,7 @@
  * streams models draw from (paper, section 2).  No model class is named
  * here: scenario keywords reach classes through the initialization
  * processor's registry. */
-#include "internal.h"
+#include "exec/exec.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -10,58 +10,26 @@
 /* the public bound is the engine's */
 _Static_assert(GMS_GRAVITY_MAX_DEGREE == GMS_ZONAL_MAX, "gravity degree bounds differ");
 
-/* splitmix64 to seed, xoshiro256** to draw: small, fast, reproducible */
-static uint64_t splitmix(uint64_t *x)
-{
-    uint64_t z = (*x += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-}
-
+/* each instance draws from its own stream (base/rng.c), seeded from the
+ * seed and the instance's id */
 void gms_model_rand_seed(gms_model *m, uint64_t seed)
 {
-    uint64_t x = seed ^ ((uint64_t)m->id * 0xd1b54a32d192ed03ULL);
-    for (int i = 0; i < 4; i++) m->rng[i] = splitmix(&x);
+    gms_rng_seed(&m->rng, seed ^ ((uint64_t)m->id * 0xd1b54a32d192ed03ULL));
 }
 
-static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
-
-uint64_t gms_model_rand_u64(gms_model *m)
-{
-    uint64_t *s = m->rng;
-    uint64_t r = rotl(s[1] * 5, 7) * 9, t = s[1] << 17;
-    s[2] ^= s[0];
-    s[3] ^= s[1];
-    s[1] ^= s[2];
-    s[0] ^= s[3];
-    s[2] ^= t;
-    s[3] = rotl(s[3], 45);
-    return r;
-}
-
-double gms_model_rand_uniform(gms_model *m)
-{
-    return (double)(gms_model_rand_u64(m) >> 11) * (1.0 / 9007199254740992.0);
-}
-
-/* Box-Muller; one draw per call keeps the stream position simple */
-double gms_model_rand_normal(gms_model *m)
-{
-    double u1 = gms_model_rand_uniform(m), u2 = gms_model_rand_uniform(m);
-    if (u1 < 1e-300) u1 = 1e-300;
-    return sqrt(-2 * log(u1)) * cos(2 * GMS_PI * u2);
-}
+uint64_t gms_model_rand_u64(gms_model *m) { return gms_rng_u64(&m->rng); }
+double gms_model_rand_uniform(gms_model *m) { return gms_rng_uniform(&m->rng); }
+double gms_model_rand_normal(gms_model *m) { return gms_rng_normal(&m->rng); }
 
 int gms_model_create(gms_sim *sim, const gms_model_class *cls, const char *name)
 {
     if (!cls) return gms_err_(sim, GMS_EINPUT, "no model class");
     if (!name || !*name) return gms_err_(sim, GMS_EINPUT, "empty model instance name");
     if (strlen(name) >= GMS_NAME_MAX) return gms_err_(sim, GMS_EINPUT, "model name too long");
-    int n = gms_names_add(&sim->model_names, name);
+    int n = gms_names_add(&sim->ex->model_names, name);
     if (n == -2) return gms_err_(sim, GMS_EINPUT, "model instance \"%s\" is already defined", name);
     if (n < 0) return gms_err_(sim, GMS_ENOMEM, "out of memory");
-    gms_model **mm = gms_grow_(sim->model, &sim->model_cap, sim->nmodel + 1, sizeof *mm);
+    gms_model **mm = gms_grow_(sim->model, &sim->ex->model_cap, sim->nmodel + 1, sizeof *mm);
     if (!mm) return gms_err_(sim, GMS_ENOMEM, "out of memory");
     sim->model = mm;
     gms_model *m = calloc(1, sizeof *m);
@@ -85,7 +53,7 @@ int gms_model_create(gms_sim *sim, const gms_model_class *cls, const char *name)
 
 int gms_model_find(const gms_sim *sim, const char *name)
 {
-    int n = gms_names_find(&sim->model_names, name);
+    int n = gms_names_find(&sim->ex->model_names, name);
     if (n < 0) return -1;
     for (int i = 0; i < sim->nmodel; i++)
         if (sim->model[i]->name == n) return i;
@@ -94,7 +62,7 @@ int gms_model_find(const gms_sim *sim, const char *name)
 
 int gms_model_count(const gms_sim *sim) { return sim->nmodel; }
 gms_model *gms_model_get(gms_sim *sim, int id) { return (id >= 0 && id < sim->nmodel) ? sim->model[id] : NULL; }
-const char *gms_model_name(const gms_model *m) { return m->sim->model_names.name[m->name]; }
+const char *gms_model_name(const gms_model *m) { return m->sim->ex->model_names.name[m->name]; }
 const gms_model_class *gms_model_class_of(const gms_model *m) { return m->cls; }
 void *gms_model_data(gms_model *m) { return m->data; }
 gms_sim *gms_model_sim(gms_model *m) { return m->sim; }
@@ -113,14 +81,33 @@ int gms_model_bind_body(gms_model *m, int body)
     gms_sim *sim = m->sim;
     if (body < 0 || body >= sim->nbody) return gms_err_(sim, GMS_EINPUT, "bad body id %d", body);
     if (!m->cls->stage) return 0;
-    gms_body_rec *b = &sim->body[body];
-    for (int i = 0; i < b->nstage; i++)
-        if (b->stage_models[i] == m->id) return 0;
-    int *p = realloc(b->stage_models, (size_t)(b->nstage + 1) * sizeof *p);
+    gms_exec *ex = sim->ex;
+    int n = sim->bd->lk[body].nstage;
+    if (body >= ex->stage_cap) {
+        int **st = gms_grow_(ex->stage_of, &ex->stage_cap, sim->nbody, sizeof *st);
+        if (!st) return gms_err_(sim, GMS_ENOMEM, "out of memory");
+        ex->stage_of = st;
+    }
+    for (int i = 0; i < n; i++)
+        if (ex->stage_of[body][i] == m->id) return 0;
+    int *p = realloc(ex->stage_of[body], (size_t)(n + 1) * sizeof *p);
     if (!p) return gms_err_(sim, GMS_ENOMEM, "out of memory");
-    b->stage_models = p;
-    b->stage_models[b->nstage++] = m->id;
-    sim->order_dirty = 1;
+    ex->stage_of[body] = p;
+    p[n] = m->id;
+    gms_body_add_stage_(sim, body);
+    return 0;
+}
+
+/* The stage hook of the body layer: the environment models bound to the
+ * body re-evaluate their components for an integrator stage. */
+int gms_model_stage_(gms_sim *sim, int body, double t)
+{
+    const int *list = sim->ex->stage_of[body];
+    for (int i = 0; i < sim->bd->lk[body].nstage; i++) {
+        gms_model *m = sim->model[list[i]];
+        int rc = m->cls->stage(m, body, t);
+        if (rc) return rc;
+    }
     return 0;
 }
 
@@ -134,15 +121,6 @@ int gms_model_error(gms_model *m, int status, const char *fmt, ...)
     if (status == GMS_ERUN)
         return gms_err_(m->sim, status, "t=%.17g: model \"%s\": %s", gms_sim_time(m->sim), gms_model_name(m), msg);
     return gms_err_(m->sim, status, "model \"%s\": %s", gms_model_name(m), msg);
-}
-
-int gms_sim_set_error(gms_sim *sim, int status, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    gms_verr_(sim, status, fmt, ap);
-    va_end(ap);
-    return status;
 }
 
 int gms_model_error_at(gms_model *m, int status, gms_loc loc, const char *fmt, ...)
@@ -199,6 +177,10 @@ void gms_model_free_all_(gms_sim *sim)
     free(sim->model);
     sim->model = NULL;
     sim->nmodel = 0;
+    for (int b = 0; b < sim->ex->stage_cap; b++) free(sim->ex->stage_of[b]);
+    free(sim->ex->stage_of);
+    sim->ex->stage_of = NULL;
+    sim->ex->stage_cap = 0;
 }
 
 /* Run one class of models in declaration order; kind -1 is the buffers

@@ -5,7 +5,7 @@
  * (classes 1-4) carry a value and a time tag; derived ones (class 5, the
  * generated inverses and chains) are recomputed from their components when
  * a component changed since, recursively, as the paper describes. */
-#include "internal.h"
+#include "frame/frame.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -83,26 +83,31 @@ int gms_frame_add(gms_sim *sim, const char *name)
 {
     if (!name || !*name) return gms_err_(sim, GMS_EINPUT, "empty frame name");
     if (strlen(name) >= GMS_NAME_MAX) return gms_err_(sim, GMS_EINPUT, "frame name too long");
-    if (sim->frame_names.n >= sim->max_frames && sim->max_frames > 0)
+    if (sim->fr->frame_names.n >= sim->max_frames && sim->max_frames > 0)
         return gms_err_(sim, GMS_EINPUT, "too many frames (the limit is %d)", sim->max_frames);
-    int id = gms_names_add(&sim->frame_names, name);
+    int id = gms_names_add(&sim->fr->frame_names, name);
     if (id == -2) return gms_err_(sim, GMS_EINPUT, "frame \"%s\" is already declared", name);
     if (id < 0) return gms_err_(sim, GMS_ENOMEM, "out of memory");
-    gms_frame_rec *f = gms_grow_(sim->frame, &sim->frame_cap, id + 1, sizeof *f);
+    int *f = gms_grow_(sim->fr->frame_body, &sim->fr->frame_cap, id + 1, sizeof *f);
     if (!f) return gms_err_(sim, GMS_ENOMEM, "out of memory");
-    sim->frame = f;
-    f[id].body = -1;
+    sim->fr->frame_body = f;
+    f[id] = -1;
     return id;
 }
 
 int gms_frame_find(const gms_sim *sim, const char *name)
 {
-    return gms_names_find(&sim->frame_names, name);
+    return gms_names_find(&sim->fr->frame_names, name);
 }
-int gms_frame_count(const gms_sim *sim) { return sim->frame_names.n; }
+int gms_frame_count(const gms_sim *sim) { return sim->fr->frame_names.n; }
 const char *gms_frame_name(const gms_sim *sim, int f)
 {
-    return (f >= 0 && f < sim->frame_names.n) ? sim->frame_names.name[f] : "(none)";
+    return (f >= 0 && f < sim->fr->frame_names.n) ? sim->fr->frame_names.name[f] : "(none)";
+}
+
+int gms_frame_body(const gms_sim *sim, int f)
+{
+    return (f >= 0 && f < sim->fr->frame_names.n) ? sim->fr->frame_body[f] : -1;
 }
 
 /* ------------------------------------------------------ (to,from) index */
@@ -117,12 +122,12 @@ static uint32_t pair_hash(int to, int from)
 
 static int index_find(const gms_sim *sim, int to, int from)
 {
-    if (!sim->xf_hcap) return -1;
-    uint32_t m = (uint32_t)sim->xf_hcap - 1, i = pair_hash(to, from) & m;
+    if (!sim->fr->xf_hcap) return -1;
+    uint32_t m = (uint32_t)sim->fr->xf_hcap - 1, i = pair_hash(to, from) & m;
     for (;; i = (i + 1) & m) {
-        int e = sim->xf_index[i];
+        int e = sim->fr->xf_index[i];
         if (!e) return -1;
-        if (sim->xf[e - 1].to == to && sim->xf[e - 1].from == from) return e - 1;
+        if (sim->fr->xc[e - 1].to == to && sim->fr->xc[e - 1].from == from) return e - 1;
     }
 }
 
@@ -131,66 +136,80 @@ static int index_rebuild(gms_sim *sim, int hcap)
     int *h = calloc((size_t)hcap, sizeof *h);
     if (!h) return -1;
     uint32_t m = (uint32_t)hcap - 1;
-    for (int k = 0; k < sim->nxf; k++) {
-        uint32_t i = pair_hash(sim->xf[k].to, sim->xf[k].from) & m;
+    for (int k = 0; k < sim->fr->nxf; k++) {
+        uint32_t i = pair_hash(sim->fr->xc[k].to, sim->fr->xc[k].from) & m;
         while (h[i]) {
             int e = h[i] - 1;
             /* keep the first (declared) entry for a pair */
-            if (sim->xf[e].to == sim->xf[k].to && sim->xf[e].from == sim->xf[k].from) break;
+            if (sim->fr->xc[e].to == sim->fr->xc[k].to && sim->fr->xc[e].from == sim->fr->xc[k].from) break;
             i = (i + 1) & m;
         }
         if (!h[i]) h[i] = k + 1;
     }
-    free(sim->xf_index);
-    sim->xf_index = h;
-    sim->xf_hcap = hcap;
+    free(sim->fr->xf_index);
+    sim->fr->xf_index = h;
+    sim->fr->xf_hcap = hcap;
     return 0;
 }
 
-int gms_xform_init_(gms_sim *sim)
+int gms_frames_init_(gms_sim *sim)
 {
+    sim->fr = calloc(1, sizeof *sim->fr);
+    if (!sim->fr) return GMS_ENOMEM;
+    sim->fr->xf_ident = -1;
     return index_rebuild(sim, 64) ? GMS_ENOMEM : 0;
 }
 
-void gms_xform_free_(gms_sim *sim)
+void gms_frames_free_(gms_sim *sim)
 {
-    free(sim->xf);
-    free(sim->xf_index);
-    free(sim->bfs_prev);
-    free(sim->bfs_queue);
-    free(sim->bfs_edge);
-    sim->xf = NULL;
-    sim->xf_index = NULL;
-    sim->bfs_prev = sim->bfs_queue = sim->bfs_edge = NULL;
+    gms_frames *fr = sim->fr;
+    if (!fr) return;
+    free(fr->xc);
+    free(fr->xs);
+    free(fr->xf_index);
+    free(fr->bfs_prev);
+    free(fr->bfs_queue);
+    free(fr->bfs_edge);
+    free(fr->frame_body);
+    gms_names_free(&fr->frame_names);
+    gms_names_free(&fr->xf_names);
+    free(fr);
+    sim->fr = NULL;
 }
 
 static int new_xform(gms_sim *sim, int to, int from, int cls)
 {
-    gms_xform_rec *x = gms_grow_(sim->xf, &sim->xf_cap, sim->nxf + 1, sizeof *x);
-    if (!x) return gms_err_(sim, GMS_ENOMEM, "out of memory");
-    sim->xf = x;
-    int id = sim->nxf++;
-    gms_xform_rec *r = &sim->xf[id];
+    gms_frames *fr = sim->fr;
+    gms_xform_cfg *xc = gms_grow_(fr->xc, &fr->xc_cap, fr->nxf + 1, sizeof *xc);
+    if (!xc) return gms_err_(sim, GMS_ENOMEM, "out of memory");
+    fr->xc = xc;
+    gms_xform_st *xs = gms_grow_(fr->xs, &fr->xs_cap, fr->nxf + 1, sizeof *xs);
+    if (!xs) return gms_err_(sim, GMS_ENOMEM, "out of memory");
+    fr->xs = xs;
+    int id = sim->fr->nxf++;
+    gms_xform_cfg *r = &sim->fr->xc[id];
+    gms_xform_st *r_s = &sim->fr->xs[id];
     memset(r, 0, sizeof *r);
+    memset(r_s, 0, sizeof *r_s);
     r->name = -1;
     r->to = to;
     r->from = from;
     r->cls = cls;
     r->body = r->model = -1;
-    r->t = -INFINITY;
-    gms_xf_identity(&r->v);
-    if (sim->nxf * 2 > sim->xf_hcap) {
-        if (index_rebuild(sim, sim->xf_hcap * 2)) return gms_err_(sim, GMS_ENOMEM, "out of memory");
+    r_s->t = -INFINITY;
+    gms_xf_identity(&r_s->v);
+    if (sim->fr->nxf * 2 > sim->fr->xf_hcap) {
+        if (index_rebuild(sim, sim->fr->xf_hcap * 2)) return gms_err_(sim, GMS_ENOMEM, "out of memory");
     } else if (index_find(sim, to, from) < 0) {
-        uint32_t m = (uint32_t)sim->xf_hcap - 1, i = pair_hash(to, from) & m;
-        while (sim->xf_index[i]) i = (i + 1) & m;
-        sim->xf_index[i] = id + 1;
+        uint32_t m = (uint32_t)sim->fr->xf_hcap - 1, i = pair_hash(to, from) & m;
+        while (sim->fr->xf_index[i]) i = (i + 1) & m;
+        sim->fr->xf_index[i] = id + 1;
     }
     return id;
 }
 
-static int valid_frame(const gms_sim *sim, int f) { return f >= 0 && f < sim->frame_names.n; }
-static int valid_xf(const gms_sim *sim, int x) { return x >= 0 && x < sim->nxf; }
+static int valid_frame(const gms_sim *sim, int f) { return f >= 0 && f < sim->fr->frame_names.n; }
+static int valid_xf(const gms_sim *sim, int x) { return x >= 0 && x < sim->fr->nxf; }
 
 int gms_xform_declare(gms_sim *sim, const char *name, int to, int from)
 {
@@ -200,39 +219,39 @@ int gms_xform_declare(gms_sim *sim, const char *name, int to, int from)
         return gms_err_(sim, GMS_EINPUT, "transform \"%s\" relates frame \"%s\" to itself",
                         name ? name : "", gms_frame_name(sim, to));
     int old = index_find(sim, to, from);
-    if (old >= 0 && sim->xf[old].name >= 0)
+    if (old >= 0 && sim->fr->xc[old].name >= 0)
         return gms_err_(sim, GMS_EINPUT, "transform \"%s\" duplicates \"%s\" (both To \"%s\" From \"%s\")",
-                        name ? name : "", sim->xf_names.name[sim->xf[old].name],
+                        name ? name : "", sim->fr->xf_names.name[sim->fr->xc[old].name],
                         gms_frame_name(sim, to), gms_frame_name(sim, from));
-    if (name && gms_names_find(&sim->xf_names, name) >= 0)
+    if (name && gms_names_find(&sim->fr->xf_names, name) >= 0)
         return gms_err_(sim, GMS_EINPUT, "transform \"%s\" is already declared", name);
     int id = new_xform(sim, to, from, GMS_XF_UNBOUND);
     if (id < 0) return id;
     if (name) {
-        int n = gms_names_add(&sim->xf_names, name);
+        int n = gms_names_add(&sim->fr->xf_names, name);
         if (n < 0) return gms_err_(sim, GMS_ENOMEM, "out of memory");
-        sim->xf[id].name = n;
+        sim->fr->xc[id].name = n;
     }
     return id;
 }
 
 int gms_xform_find(const gms_sim *sim, const char *name)
 {
-    int n = gms_names_find(&sim->xf_names, name);
+    int n = gms_names_find(&sim->fr->xf_names, name);
     if (n < 0) return -1;
-    for (int i = 0; i < sim->nxf; i++)
-        if (sim->xf[i].name == n) return i;
+    for (int i = 0; i < sim->fr->nxf; i++)
+        if (sim->fr->xc[i].name == n) return i;
     return -1;
 }
 
-int gms_xform_count(const gms_sim *sim) { return sim->nxf; }
-int gms_xform_class(const gms_sim *sim, int x) { return valid_xf(sim, x) ? sim->xf[x].cls : -1; }
-int gms_xform_to(const gms_sim *sim, int x) { return valid_xf(sim, x) ? sim->xf[x].to : -1; }
-int gms_xform_from(const gms_sim *sim, int x) { return valid_xf(sim, x) ? sim->xf[x].from : -1; }
+int gms_xform_count(const gms_sim *sim) { return sim->fr->nxf; }
+int gms_xform_class(const gms_sim *sim, int x) { return valid_xf(sim, x) ? sim->fr->xc[x].cls : -1; }
+int gms_xform_to(const gms_sim *sim, int x) { return valid_xf(sim, x) ? sim->fr->xc[x].to : -1; }
+int gms_xform_from(const gms_sim *sim, int x) { return valid_xf(sim, x) ? sim->fr->xc[x].from : -1; }
 const char *gms_xform_name(const gms_sim *sim, int x)
 {
-    if (!valid_xf(sim, x) || sim->xf[x].name < 0) return NULL;
-    return sim->xf_names.name[sim->xf[x].name];
+    if (!valid_xf(sim, x) || sim->fr->xc[x].name < 0) return NULL;
+    return sim->fr->xf_names.name[sim->fr->xc[x].name];
 }
 
 /* Matrices from files: an error beyond 1e-6, else corrected to the nearest
@@ -255,20 +274,21 @@ static int check_rotation(gms_sim *sim, const double M[9], double out[9], double
 static int set_fixed(gms_sim *sim, int x, const double M[9], const double d[3], int cls)
 {
     if (!valid_xf(sim, x)) return gms_err_(sim, GMS_EINPUT, "bad transform id %d", x);
-    gms_xform_rec *r = &sim->xf[x];
+    gms_xform_cfg *r = &sim->fr->xc[x];
+    gms_xform_st *r_s = &sim->fr->xs[x];
     if (r->cls != GMS_XF_UNBOUND && r->cls != cls)
         return gms_err_(sim, GMS_EINPUT, "transform \"%s\" is already constructed",
                         gms_xform_name(sim, x) ? gms_xform_name(sim, x) : "");
     double R[9], corr = 0;
     int rc = check_rotation(sim, M, R, &corr);
     if (rc) return rc;
-    gms_xf_identity(&r->v);
-    gms_m3_copy(r->v.M, R);
-    if (d) gms_v3_copy(r->v.d, d);
+    gms_xf_identity(&r_s->v);
+    gms_m3_copy(r_s->v.M, R);
+    if (d) gms_v3_copy(r_s->v.d, d);
     r->cls = cls;
-    r->bound = 1;
-    r->t = sim->t0;
-    r->stamp = ++sim->clock;
+    r_s->bound = 1;
+    r_s->t = sim->t0;
+    r_s->stamp = ++sim->fr->clock;
     r->corrected = corr;
     return 0;
 }
@@ -290,7 +310,7 @@ int gms_xform_set_using(gms_sim *sim, int x, int p, int q)
     if (p == x || q == x)
         return gms_err_(sim, GMS_EINPUT, "transform \"%s\" is constructed using itself",
                         gms_xform_name(sim, x) ? gms_xform_name(sim, x) : "");
-    gms_xform_rec *r = &sim->xf[x];
+    gms_xform_cfg *r = &sim->fr->xc[x];
     if (r->cls != GMS_XF_UNBOUND)
         return gms_err_(sim, GMS_EINPUT, "transform is already constructed");
     r->cls = GMS_XF_USING;
@@ -304,7 +324,7 @@ int gms_xform_set_using(gms_sim *sim, int x, int p, int q)
 int gms_xform_claim(gms_sim *sim, int x, int model)
 {
     if (!valid_xf(sim, x)) return gms_err_(sim, GMS_EINPUT, "bad transform id %d", x);
-    gms_xform_rec *r = &sim->xf[x];
+    gms_xform_cfg *r = &sim->fr->xc[x];
     if (r->cls != GMS_XF_UNBOUND && !(r->cls == GMS_XF_MODEL && r->model == model))
         return gms_err_(sim, GMS_EINPUT, "transform \"%s\" is already computed otherwise (class %d)",
                         gms_xform_name(sim, x) ? gms_xform_name(sim, x) : "", r->cls);
@@ -315,17 +335,17 @@ int gms_xform_claim(gms_sim *sim, int x, int model)
 
 int gms_xform_set_value_(gms_sim *sim, int x, const gms_xf *v, double t)
 {
-    gms_xform_rec *r = &sim->xf[x];
-    r->v = *v;
-    r->t = t;
-    r->bound = 1;
-    r->stamp = ++sim->clock;
+    gms_xform_st *r_s = &sim->fr->xs[x];
+    r_s->v = *v;
+    r_s->t = t;
+    r_s->bound = 1;
+    r_s->stamp = ++sim->fr->clock;
     return 0;
 }
 
 int gms_xform_update(gms_sim *sim, int x, const gms_xf *v, double t)
 {
-    if (!valid_xf(sim, x) || sim->xf[x].cls != GMS_XF_MODEL)
+    if (!valid_xf(sim, x) || sim->fr->xc[x].cls != GMS_XF_MODEL)
         return gms_err_(sim, GMS_ERUN, "transform %d is not model-updated", x);
     return gms_xform_set_value_(sim, x, v, t);
 }
@@ -338,7 +358,7 @@ static int is_derived(int cls)
 
 /* usable as an edge: a primitive that will have a value, or a resolved
  * derived transform */
-static int usable(const gms_xform_rec *r)
+static int usable(const gms_xform_cfg *r)
 {
     if (r->cls == GMS_XF_UNBOUND) return 0;
     if (is_derived(r->cls)) return r->depth >= 0;
@@ -347,15 +367,15 @@ static int usable(const gms_xform_rec *r)
 
 static int component_depth(const gms_sim *sim, int c)
 {
-    const gms_xform_rec *r = &sim->xf[c];
+    const gms_xform_cfg *r = &sim->fr->xc[c];
     return is_derived(r->cls) ? r->depth : 0;
 }
 
 static int make_inverse(gms_sim *sim, int of)
 {
-    int id = new_xform(sim, sim->xf[of].from, sim->xf[of].to, GMS_XF_INVERSE);
+    int id = new_xform(sim, sim->fr->xc[of].from, sim->fr->xc[of].to, GMS_XF_INVERSE);
     if (id < 0) return id;
-    gms_xform_rec *r = &sim->xf[id];
+    gms_xform_cfg *r = &sim->fr->xc[id];
     r->ncomp = 1;
     r->comp[0] = of;
     r->inv[0] = 1;
@@ -367,23 +387,23 @@ static int make_inverse(gms_sim *sim, int of)
  * edges are visited in declaration order, so ties go to the earliest. */
 static int find_chain(gms_sim *sim, int to, int from, int exclude, int *comp, unsigned char *inv)
 {
-    int nf = sim->frame_names.n;
-    free(sim->bfs_prev);
-    free(sim->bfs_queue);
-    free(sim->bfs_edge);
-    sim->bfs_prev = malloc((size_t)nf * sizeof(int));
-    sim->bfs_queue = malloc((size_t)nf * sizeof(int));
-    sim->bfs_edge = malloc((size_t)nf * sizeof(int));
+    int nf = sim->fr->frame_names.n;
+    free(sim->fr->bfs_prev);
+    free(sim->fr->bfs_queue);
+    free(sim->fr->bfs_edge);
+    sim->fr->bfs_prev = malloc((size_t)nf * sizeof(int));
+    sim->fr->bfs_queue = malloc((size_t)nf * sizeof(int));
+    sim->fr->bfs_edge = malloc((size_t)nf * sizeof(int));
     /* adjacency by scanning all transforms per frame would be O(F*T);
      * build a CSR adjacency once per search instead */
     int *deg = calloc((size_t)nf + 1, sizeof(int));
     int nedge = 0;
-    if (!sim->bfs_prev || !sim->bfs_queue || !sim->bfs_edge || !deg) {
+    if (!sim->fr->bfs_prev || !sim->fr->bfs_queue || !sim->fr->bfs_edge || !deg) {
         free(deg);
         return gms_err_(sim, GMS_ENOMEM, "out of memory");
     }
-    for (int i = 0; i < sim->nxf; i++) {
-        const gms_xform_rec *r = &sim->xf[i];
+    for (int i = 0; i < sim->fr->nxf; i++) {
+        const gms_xform_cfg *r = &sim->fr->xc[i];
         /* the identity (frame -1 to -1, made by a lookup from a frame to
          * itself) is no edge */
         if (i == exclude || r->to < 0 || !usable(r) || r->cls == GMS_XF_INVERSE || r->cls == GMS_XF_CHAIN) continue;
@@ -400,32 +420,32 @@ static int find_chain(gms_sim *sim, int to, int from, int exclude, int *comp, un
         free(fill);
         return gms_err_(sim, GMS_ENOMEM, "out of memory");
     }
-    for (int i = 0; i < sim->nxf; i++) {
-        const gms_xform_rec *r = &sim->xf[i];
+    for (int i = 0; i < sim->fr->nxf; i++) {
+        const gms_xform_cfg *r = &sim->fr->xc[i];
         if (i == exclude || r->to < 0 || !usable(r) || r->cls == GMS_XF_INVERSE || r->cls == GMS_XF_CHAIN) continue;
         /* edge from->to uses i forward (+), to->from uses it inverted (-) */
         adj[deg[r->from] + fill[r->from]++] = 2 * i;
         adj[deg[r->to] + fill[r->to]++] = 2 * i + 1;
     }
-    for (int f = 0; f < nf; f++) sim->bfs_prev[f] = -2;
+    for (int f = 0; f < nf; f++) sim->fr->bfs_prev[f] = -2;
     int qh = 0, qt = 0;
-    sim->bfs_queue[qt++] = from;
-    sim->bfs_prev[from] = -1;
-    while (qh < qt && sim->bfs_prev[to] == -2) {
-        int f = sim->bfs_queue[qh++];
+    sim->fr->bfs_queue[qt++] = from;
+    sim->fr->bfs_prev[from] = -1;
+    while (qh < qt && sim->fr->bfs_prev[to] == -2) {
+        int f = sim->fr->bfs_queue[qh++];
         for (int k = deg[f]; k < deg[f + 1]; k++) {
             int e = adj[k], x = e / 2;
-            int g = (e & 1) ? sim->xf[x].from : sim->xf[x].to;
-            if (sim->bfs_prev[g] != -2) continue;
-            sim->bfs_prev[g] = f;
-            sim->bfs_edge[g] = e;
-            sim->bfs_queue[qt++] = g;
+            int g = (e & 1) ? sim->fr->xc[x].from : sim->fr->xc[x].to;
+            if (sim->fr->bfs_prev[g] != -2) continue;
+            sim->fr->bfs_prev[g] = f;
+            sim->fr->bfs_edge[g] = e;
+            sim->fr->bfs_queue[qt++] = g;
         }
     }
     free(deg);
     free(adj);
     free(fill);
-    if (sim->bfs_prev[to] == -2) return 0;
+    if (sim->fr->bfs_prev[to] == -2) return 0;
     /* walk back: hops from `to` toward `from`, stored first-applied last */
     int n = 0, f = to, tmp[GMS_CHAIN_MAX];
     unsigned char tinv[GMS_CHAIN_MAX];
@@ -433,11 +453,11 @@ static int find_chain(gms_sim *sim, int to, int from, int exclude, int *comp, un
         if (n == GMS_CHAIN_MAX)
             return gms_err_(sim, GMS_EINPUT, "transform chain from \"%s\" to \"%s\" is longer than %d",
                             gms_frame_name(sim, from), gms_frame_name(sim, to), GMS_CHAIN_MAX);
-        int e = sim->bfs_edge[f];
+        int e = sim->fr->bfs_edge[f];
         tmp[n] = e / 2;
         tinv[n] = (unsigned char)(e & 1);
         n++;
-        f = sim->bfs_prev[f];
+        f = sim->fr->bfs_prev[f];
     }
     /* comp[0] is applied last (outermost, To `to`) */
     for (int i = 0; i < n; i++) {
@@ -458,7 +478,7 @@ static int make_chain(gms_sim *sim, int into, int to, int from)
         id = new_xform(sim, to, from, GMS_XF_CHAIN);
         if (id < 0) return id;
     }
-    gms_xform_rec *r = &sim->xf[id];
+    gms_xform_cfg *r = &sim->fr->xc[id];
     r->cls = GMS_XF_CHAIN;
     r->ncomp = n;
     int depth = 0;
@@ -478,26 +498,26 @@ int gms_xform_lookup(gms_sim *sim, int to, int from)
     if (!valid_frame(sim, to) || !valid_frame(sim, from))
         return gms_err_(sim, GMS_EINPUT, "transform lookup: bad frame");
     if (to == from) {
-        if (sim->xf_ident < 0) {
+        if (sim->fr->xf_ident < 0) {
             int id = new_xform(sim, -1, -1, GMS_XF_CONSTANT);
             if (id < 0) return id;
-            sim->xf[id].bound = 1;
-            sim->xf_ident = id;
+            sim->fr->xs[id].bound = 1;
+            sim->fr->xf_ident = id;
         }
-        return sim->xf_ident;
+        return sim->fr->xf_ident;
     }
     int id = index_find(sim, to, from);
-    if (id >= 0 && usable(&sim->xf[id])) return id;
+    if (id >= 0 && usable(&sim->fr->xc[id])) return id;
     int rev = index_find(sim, from, to);
-    if (rev >= 0 && usable(&sim->xf[rev])) {
+    if (rev >= 0 && usable(&sim->fr->xc[rev])) {
         /* a generated inverse of rev may already exist */
-        for (int i = 0; i < sim->nxf; i++)
-            if (sim->xf[i].cls == GMS_XF_INVERSE && sim->xf[i].comp[0] == rev) return i;
+        for (int i = 0; i < sim->fr->nxf; i++)
+            if (sim->fr->xc[i].cls == GMS_XF_INVERSE && sim->fr->xc[i].comp[0] == rev) return i;
         return make_inverse(sim, rev);
     }
-    for (int i = 0; i < sim->nxf; i++)
-        if (sim->xf[i].cls == GMS_XF_CHAIN && sim->xf[i].name < 0 && sim->xf[i].to == to &&
-            sim->xf[i].from == from)
+    for (int i = 0; i < sim->fr->nxf; i++)
+        if (sim->fr->xc[i].cls == GMS_XF_CHAIN && sim->fr->xc[i].name < 0 && sim->fr->xc[i].to == to &&
+            sim->fr->xc[i].from == from)
             return i;
     int c = make_chain(sim, -1, to, from);
     if (c < 0) return c;
@@ -510,16 +530,16 @@ int gms_xform_lookup(gms_sim *sim, int to, int from)
 /* Work out which products and inverses of P and Q give To A From B. */
 static int resolve_using(gms_sim *sim, int x)
 {
-    gms_xform_rec *r = &sim->xf[x];
+    gms_xform_cfg *r = &sim->fr->xc[x];
     int p = r->comp[0], q = r->comp[1];
-    if (!usable(&sim->xf[p]) || !usable(&sim->xf[q])) return 1;  /* not yet */
+    if (!usable(&sim->fr->xc[p]) || !usable(&sim->fr->xc[q])) return 1;  /* not yet */
     int ends[2][2][2];  /* [which][inverted] -> {to, from} */
     for (int k = 0; k < 2; k++) {
         int c = k ? q : p;
-        ends[k][0][0] = sim->xf[c].to;
-        ends[k][0][1] = sim->xf[c].from;
-        ends[k][1][0] = sim->xf[c].from;
-        ends[k][1][1] = sim->xf[c].to;
+        ends[k][0][0] = sim->fr->xc[c].to;
+        ends[k][0][1] = sim->fr->xc[c].from;
+        ends[k][1][0] = sim->fr->xc[c].from;
+        ends[k][1][1] = sim->fr->xc[c].to;
     }
     for (int order = 0; order < 2; order++)
         for (int i1 = 0; i1 < 2; i1++)
@@ -555,8 +575,8 @@ int gms_xform_resolve_using_(gms_sim *sim, int final)
 {
     for (;;) {
         int progress = 0, pending = -1;
-        for (int i = 0; i < sim->nxf; i++) {
-            gms_xform_rec *r = &sim->xf[i];
+        for (int i = 0; i < sim->fr->nxf; i++) {
+            gms_xform_cfg *r = &sim->fr->xc[i];
             if (r->cls != GMS_XF_USING || r->depth >= 0) continue;
             int rc = resolve_using(sim, i);
             if (rc < 0) return rc;
@@ -579,35 +599,30 @@ int gms_xform_resolve_unbound_(gms_sim *sim)
 {
     int rc = gms_xform_resolve_using_(sim, 0);
     if (rc) return rc;
-    for (int i = 0; i < sim->nxf; i++) {
-        if (sim->xf[i].cls != GMS_XF_UNBOUND) continue;
-        int c = make_chain(sim, i, sim->xf[i].to, sim->xf[i].from);
+    for (int i = 0; i < sim->fr->nxf; i++) {
+        if (sim->fr->xc[i].cls != GMS_XF_UNBOUND) continue;
+        int c = make_chain(sim, i, sim->fr->xc[i].to, sim->fr->xc[i].from);
         if (c < 0) return c;
         if (c == 0)
             return gms_err_(sim, GMS_EINPUT,
                             "nothing computes transform \"%s\" (To \"%s\" From \"%s\"): no body has "
                             "Rstate \"%s\" with Quat \"%s\", no model updates it, no Construct, and no "
                             "chain of other transforms relates the frames",
-                            gms_xform_name(sim, i), gms_frame_name(sim, sim->xf[i].to),
-                            gms_frame_name(sim, sim->xf[i].from), gms_frame_name(sim, sim->xf[i].to),
-                            gms_frame_name(sim, sim->xf[i].from));
+                            gms_xform_name(sim, i), gms_frame_name(sim, sim->fr->xc[i].to),
+                            gms_frame_name(sim, sim->fr->xc[i].from), gms_frame_name(sim, sim->fr->xc[i].to),
+                            gms_frame_name(sim, sim->fr->xc[i].from));
         rc = gms_xform_resolve_using_(sim, 0);
         if (rc) return rc;
     }
     return gms_xform_resolve_using_(sim, 1);
 }
 
-int gms_xform_link_(gms_sim *sim)
-{
-    (void)sim;
-    return 0;
-}
-
 /* ------------------------------------------------------------ refresh */
 static uint64_t dep_stamp(const gms_sim *sim, int x, int depth)
 {
-    const gms_xform_rec *r = &sim->xf[x];
-    if (!is_derived(r->cls) || depth > GMS_XF_DEPTH) return r->stamp;
+    const gms_xform_cfg *r = &sim->fr->xc[x];
+    const gms_xform_st *r_s = &sim->fr->xs[x];
+    if (!is_derived(r->cls) || depth > GMS_XF_DEPTH) return r_s->stamp;
     uint64_t s = 0;
     for (int i = 0; i < r->ncomp; i++) {
         uint64_t c = dep_stamp(sim, r->comp[i], depth + 1);
@@ -618,35 +633,36 @@ static uint64_t dep_stamp(const gms_sim *sim, int x, int depth)
 
 static const gms_xf *eval_rec(gms_sim *sim, int x, double t, int depth)
 {
-    gms_xform_rec *r = &sim->xf[x];
+    gms_xform_cfg *r = &sim->fr->xc[x];
+    gms_xform_st *r_s = &sim->fr->xs[x];
     if (depth > GMS_XF_DEPTH) {
         gms_err_(sim, GMS_ERUN, "transform composition deeper than %d (a cycle?)", GMS_XF_DEPTH);
         return NULL;
     }
     if (!is_derived(r->cls)) {
-        if (!r->bound) {
+        if (!r_s->bound) {
             gms_err_(sim, GMS_ERUN, "transform \"%s\" (To \"%s\" From \"%s\") has no value yet",
                      gms_xform_name(sim, x) ? gms_xform_name(sim, x) : "(generated)",
                      gms_frame_name(sim, r->to), gms_frame_name(sim, r->from));
             return NULL;
         }
-        double dt = t - r->t;
-        if (r->cls == GMS_XF_CONSTANT || dt == 0.0 || !isfinite(dt)) return &r->v;
-        if (r->scratch_stamp == r->stamp && r->scratch_t == t) return &r->scratch;
+        double dt = t - r_s->t;
+        if (r->cls == GMS_XF_CONSTANT || dt == 0.0 || !isfinite(dt)) return &r_s->v;
+        if (r_s->scratch_stamp == r_s->stamp && r_s->scratch_t == t) return &r_s->scratch;
         /* extrapolate with the carried rates: the frame turns by |w| dt
          * about w, the origin moves by dd dt */
-        r->scratch_t = t;
-        r->scratch_stamp = r->stamp;
-        r->scratch = r->v;
-        double wn = gms_v3_norm(r->v.w);
+        r_s->scratch_t = t;
+        r_s->scratch_stamp = r_s->stamp;
+        r_s->scratch = r_s->v;
+        double wn = gms_v3_norm(r_s->v.w);
         if (wn > 0) {
             double ax[3], R[9];
-            gms_v3_scale(ax, r->v.w, 1.0 / wn);
+            gms_v3_scale(ax, r_s->v.w, 1.0 / wn);
             gms_m3_axis_angle(R, ax, wn * dt);
-            gms_m3_mul(r->scratch.M, R, r->v.M);
+            gms_m3_mul(r_s->scratch.M, R, r_s->v.M);
         }
-        gms_v3_axpy(r->scratch.d, r->v.d, dt, r->v.dd);
-        return &r->scratch;
+        gms_v3_axpy(r_s->scratch.d, r_s->v.d, dt, r_s->v.dd);
+        return &r_s->scratch;
     }
     if (r->depth < 0) {
         gms_err_(sim, GMS_ERUN, "transform \"%s\" is not resolved",
@@ -654,7 +670,7 @@ static const gms_xf *eval_rec(gms_sim *sim, int x, double t, int depth)
         return NULL;
     }
     uint64_t dep = dep_stamp(sim, x, depth);
-    if (r->bound && r->t == t && r->dep == dep) return &r->v;
+    if (r_s->bound && r_s->t == t && r_s->dep == dep) return &r_s->v;
     /* compose innermost first: comp[ncomp-1] is applied first */
     gms_xf acc, c;
     for (int i = r->ncomp - 1; i >= 0; i--) {
@@ -665,11 +681,11 @@ static const gms_xf *eval_rec(gms_sim *sim, int x, double t, int depth)
         if (i == r->ncomp - 1) acc = c;
         else gms_xf_compose(&c, &acc, &acc);
     }
-    r->v = acc;
-    r->t = t;
-    r->dep = dep;
-    r->bound = 1;
-    return &r->v;
+    r_s->v = acc;
+    r_s->t = t;
+    r_s->dep = dep;
+    r_s->bound = 1;
+    return &r_s->v;
 }
 
 const gms_xf *gms_xform_eval(gms_sim *sim, int x, double t)
@@ -681,28 +697,18 @@ const gms_xf *gms_xform_eval(gms_sim *sim, int x, double t)
     return eval_rec(sim, x, t, 0);
 }
 
-void gms_xform_describe(const gms_sim *sim, int x, char *buf, size_t n)
+/* all primitive leaves of x are constant (non-rotating relation) */
+static int all_constant(const gms_sim *sim, int x, int depth)
 {
-    const gms_xform_rec *r = &sim->xf[x];
-    size_t k = 0;
-    buf[0] = 0;
-#define OUT(...) do { if (k < n) k += (size_t)snprintf(buf + k, n - k, __VA_ARGS__); } while (0)
-    switch (r->cls) {
-    case GMS_XF_CONSTANT: OUT("constant"); break;
-    case GMS_XF_ATTITUDE: OUT("attitude of body \"%s\"", gms_body_name(sim, r->body)); break;
-    case GMS_XF_CG: OUT("constant rotation, translation = CG of body \"%s\"", gms_body_name(sim, r->body)); break;
-    case GMS_XF_MODEL:
-        if (r->model < 0) OUT("default Earth rotation about z (7.2921151467e-5 rad/s, zero angle at TimeIC)");
-        else OUT("updated by model \"%s\"", r->model < sim->nmodel ? gms_model_name(sim->model[r->model]) : "?");
-        break;
-    case GMS_XF_UNBOUND: OUT("unbound"); break;
-    default:
-        OUT("%s", r->auto_chain ? "automatic chain: " : "");
-        for (int i = 0; i < r->ncomp; i++) {
-            const char *nm = gms_xform_name(sim, r->comp[i]);
-            OUT("%s\"%s\"%s", i ? " * " : "", nm ? nm : "(generated)", r->inv[i] ? "^-1" : "");
-        }
+    const gms_xform_cfg *r = &sim->fr->xc[x];
+    if (depth > GMS_XF_DEPTH) return 0;
+    if (r->cls == GMS_XF_CONSTANT) return 1;
+    if (r->cls == GMS_XF_USING || r->cls == GMS_XF_INVERSE || r->cls == GMS_XF_CHAIN) {
+        for (int i = 0; i < r->ncomp; i++)
+            if (!all_constant(sim, r->comp[i], depth + 1)) return 0;
+        return 1;
     }
-    if (r->corrected > 0) OUT(" (matrix corrected to the nearest rotation by %.2g)", r->corrected);
-#undef OUT
+    return 0;
 }
+
+int gms_xform_constant_(const gms_sim *sim, int x) { return all_constant(sim, x, 0); }

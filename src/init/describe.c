@@ -2,7 +2,6 @@
  * transform with its class and how it is computed, the body tree,
  * components, model instances, events. */
 #include "gms/init.h"
-#include "internal.h"
 #include <string.h>
 
 static int public_class(int cls)
@@ -12,25 +11,29 @@ static int public_class(int cls)
 
 static void tree(gms_sim *sim, FILE *o, int b, const char *indent, int last)
 {
-    const gms_body_rec *br = &sim->body[b];
+    int tf = gms_body_tframe(sim, b), rf = gms_body_rframe(sim, b), tm, wm, qm;
+    double mass = 0;
+    gms_body_methods(sim, b, &tm, &wm, &qm);
+    gms_body_mass(sim, b, &mass, NULL, NULL);
     fprintf(o, "%s%s\"%s\"", indent, last ? "`-- " : "|-- ", gms_body_name(sim, b));
     const char *sep = ": ";
-    if (br->tframe >= 0) {
-        fprintf(o, "%stranslation in \"%s\" (%s)", sep, gms_frame_name(sim, br->tframe), gms_integ_name(br->tmethod));
+    if (tf >= 0) {
+        fprintf(o, "%stranslation in \"%s\" (%s)", sep, gms_frame_name(sim, tf), gms_integ_name(tm));
         sep = "; ";
     }
-    if (br->rframe >= 0) {
-        fprintf(o, "%srotation \"%s\" (%s) from \"%s\" (quaternion %s)", sep, gms_frame_name(sim, br->rframe),
-                gms_integ_name(br->wmethod), gms_frame_name(sim, br->qframe), gms_integ_name(br->qmethod));
+    if (rf >= 0) {
+        fprintf(o, "%srotation \"%s\" (%s) from \"%s\" (quaternion %s)", sep, gms_frame_name(sim, rf),
+                gms_integ_name(wm), gms_frame_name(sim, gms_body_qframe(sim, b)), gms_integ_name(qm));
         sep = "; ";
     }
-    if (br->tframe < 0 && br->rframe < 0) fprintf(o, "%sno propagated state", sep);
-    if (br->mass > 0) fprintf(o, "; mass %.9g", br->mass);
-    else if (br->tframe >= 0 || br->rframe >= 0) fprintf(o, "; particle dynamics (no mass)");
+    if (tf < 0 && rf < 0) fprintf(o, "%sno propagated state", sep);
+    if (mass > 0) fprintf(o, "; mass %.9g", mass);
+    else if (tf >= 0 || rf >= 0) fprintf(o, "; particle dynamics (no mass)");
     fputc('\n', o);
     char sub[1024];
     snprintf(sub, sizeof sub, "%s%s", indent, last ? "    " : "|   ");
-    for (int c = br->child; c >= 0; c = sim->body[c].sibling) tree(sim, o, c, sub, sim->body[c].sibling < 0);
+    for (int c = gms_body_first_child(sim, b); c >= 0; c = gms_body_next_sibling(sim, c))
+        tree(sim, o, c, sub, gms_body_next_sibling(sim, c) < 0);
 }
 
 static const char *type_word(int t)
@@ -43,7 +46,7 @@ void gms_scenario_describe(gms_scenario *sc, FILE *o)
     gms_sim *sim = gms_scenario_sim(sc);
     const gms_params *p = gms_scenario_params(sc);
     fprintf(o, "scenario \"%s\"\n", p->title);
-    fprintf(o, "units: %s\n", sim->units == GMS_UNITS_SI ? "SI (m, kg, s, N, rad)" : "English (ft, slug, s, lbf, rad)");
+    fprintf(o, "units: %s\n", gms_sim_units(sim) == GMS_UNITS_SI ? "SI (m, kg, s, N, rad)" : "English (ft, slug, s, lbf, rad)");
     fprintf(o, "time: TimeIC %.15g s, step %.15g s, stop %.15g s (duration %.15g s, %lld steps), ", p->t0, p->h,
             p->tstop, p->tstop - p->t0, (long long)p->nsteps);
     /* an interval longer than the run: only the samples at the start and the end */
@@ -51,12 +54,15 @@ void gms_scenario_describe(gms_scenario *sc, FILE *o)
     else fprintf(o, "states every %g s, ", p->log_dt);
     if (p->print_every == INT64_MAX) fprintf(o, "print at the start and the end only\n");
     else fprintf(o, "print every %g s\n", p->print_dt);
-    if (sim->grav_on)
+    int gon, gdeg;
+    double gmu, gre;
+    gms_gravity_get(sim, &gon, &gdeg, &gmu, &gre);
+    if (gon)
         fprintf(o, "gravity: Earth, point mass%s (degree %d), mu = %.11g, radius = %.12g\n",
-                sim->grav_degree >= 2 ? " + zonal terms" : "", sim->grav_degree, sim->grav_mu, sim->grav_re);
+                gdeg >= 2 ? " + zonal terms" : "", gdeg, gmu, gre);
     else
         fprintf(o, "gravity: off\n");
-    if (sim->default_geo)
+    if (gms_sim_default_earth(sim))
         fprintf(o, "note: nothing relates \"geographic\" to \"inertial\": the default Earth rotation about z "
                    "(7.2921151467e-5 rad/s, zero angle at TimeIC) is used\n");
 
@@ -64,70 +70,81 @@ void gms_scenario_describe(gms_scenario *sc, FILE *o)
     for (int f = 0; f < gms_frame_count(sim); f++) {
         fprintf(o, "  \"%s\"", gms_frame_name(sim, f));
         if (f < 2) fprintf(o, " (predefined)");
-        if (sim->frame[f].body >= 0) fprintf(o, " -- rotational frame of body \"%s\"", gms_body_name(sim, sim->frame[f].body));
+        if (gms_frame_body(sim, f) >= 0)
+            fprintf(o, " -- rotational frame of body \"%s\"", gms_body_name(sim, gms_frame_body(sim, f)));
         fputc('\n', o);
     }
-    int ndecl = 0;
-    for (int i = 0; i < sim->nxf; i++)
-        if (sim->xf[i].name >= 0) ndecl++;
+    int ndecl = 0, nxf = gms_xform_count(sim);
+    for (int i = 0; i < nxf; i++)
+        if (gms_xform_name(sim, i)) ndecl++;
     fprintf(o, "\ntransforms (%d declared):\n", ndecl);
     char buf[1024];
-    for (int i = 0; i < sim->nxf; i++) {
-        if (sim->xf[i].name < 0) continue;
+    for (int i = 0; i < nxf; i++) {
+        if (!gms_xform_name(sim, i)) continue;
         gms_xform_describe(sim, i, buf, sizeof buf);
         fprintf(o, "  \"%s\" To \"%s\" From \"%s\": class %d, %s\n", gms_xform_name(sim, i),
-                gms_frame_name(sim, sim->xf[i].to), gms_frame_name(sim, sim->xf[i].from),
-                public_class(sim->xf[i].cls), buf);
+                gms_frame_name(sim, gms_xform_to(sim, i)), gms_frame_name(sim, gms_xform_from(sim, i)),
+                public_class(gms_xform_class(sim, i)), buf);
     }
     int ngen = 0;
-    for (int i = 0; i < sim->nxf; i++)
-        if (sim->xf[i].name < 0 && sim->xf[i].to >= 0) ngen++;
+    for (int i = 0; i < nxf; i++)
+        if (!gms_xform_name(sim, i) && gms_xform_to(sim, i) >= 0) ngen++;
     if (ngen) {
         fprintf(o, "  generated (%d):\n", ngen);
-        for (int i = 0; i < sim->nxf; i++) {
-            if (sim->xf[i].name >= 0 || sim->xf[i].to < 0) continue;
+        for (int i = 0; i < nxf; i++) {
+            if (gms_xform_name(sim, i) || gms_xform_to(sim, i) < 0) continue;
             gms_xform_describe(sim, i, buf, sizeof buf);
-            const char *what = sim->xf[i].cls == GMS_XF_INVERSE ? "inverse" : sim->xf[i].cls == GMS_XF_CHAIN ? "chain" : "";
-            fprintf(o, "    To \"%s\" From \"%s\": class %d%s%s, %s\n", gms_frame_name(sim, sim->xf[i].to),
-                    gms_frame_name(sim, sim->xf[i].from), public_class(sim->xf[i].cls), *what ? " " : "", what, buf);
+            int cls = gms_xform_class(sim, i);
+            const char *what = cls == GMS_XF_INVERSE ? "inverse" : cls == GMS_XF_CHAIN ? "chain" : "";
+            fprintf(o, "    To \"%s\" From \"%s\": class %d%s%s, %s\n", gms_frame_name(sim, gms_xform_to(sim, i)),
+                    gms_frame_name(sim, gms_xform_from(sim, i)), public_class(cls), *what ? " " : "", what, buf);
         }
     }
 
     fprintf(o, "\nbodies (%d):\n  Root\n", gms_body_count(sim));
-    for (int c = sim->root_child; c >= 0; c = sim->body[c].sibling) tree(sim, o, c, "  ", sim->body[c].sibling < 0);
+    for (int c = gms_body_first_child(sim, GMS_ROOT); c >= 0; c = gms_body_next_sibling(sim, c))
+        tree(sim, o, c, "  ", gms_body_next_sibling(sim, c) < 0);
 
     int any = 0;
-    for (int b = 0; b < sim->nbody; b++) {
-        const gms_body_rec *br = &sim->body[b];
-        int roots[3] = {br->mprop, br->fvect, br->mvect};
+    for (int b = 0; b < gms_body_count(sim); b++) {
+        int roots[3] = {gms_body_mprop(sim, b), gms_body_fvect(sim, b), gms_body_mvect(sim, b)};
         for (int k = 0; k < 3; k++) {
-            if (roots[k] < 0) continue;
+            int r = roots[k];
+            if (r < 0) continue;
             if (!any) fprintf(o, "\ncomponents:\n");
             any = 1;
-            const gms_comp_rec *r = &sim->comp[roots[k]];
-            fprintf(o, "  \"%s\": %s summation \"%s\" in \"%s\"", gms_body_name(sim, b), type_word(r->type),
-                    gms_comp_name(sim, roots[k]), gms_frame_name(sim, r->frame));
-            if (k == 0)
-                fprintf(o, ": total mass %.9g, CG (%.9g, %.9g, %.9g) in \"%s\"", br->mass, br->cg[0], br->cg[1],
-                        br->cg[2], gms_frame_name(sim, r->cg_frame));
+            int type = gms_comp_type(sim, r);
+            fprintf(o, "  \"%s\": %s summation \"%s\" in \"%s\"", gms_body_name(sim, b), type_word(type),
+                    gms_comp_name(sim, r), gms_frame_name(sim, gms_comp_frame(sim, r)));
+            if (k == 0) {
+                double mass, cg[3];
+                int cgf = -1;
+                gms_body_mass(sim, b, &mass, cg, NULL);
+                gms_comp_mass(sim, r, NULL, NULL, &cgf, NULL);
+                fprintf(o, ": total mass %.9g, CG (%.9g, %.9g, %.9g) in \"%s\"", mass, cg[0], cg[1], cg[2],
+                        gms_frame_name(sim, cgf));
+            }
             fputc('\n', o);
-            int n = 0;
-            for (int c = r->next; c >= 0; c = sim->comp[c].next) n++;
+            int n = 0, first = gms_comp_next(sim, r);
+            for (int c = first; c >= 0; c = gms_comp_next(sim, c)) n++;
             if (!n) fprintf(o, "    (no components: the summation element is a constant)\n");
-            for (int c = r->next; c >= 0; c = sim->comp[c].next) {
-                const gms_comp_rec *cc = &sim->comp[c];
-                if (cc->type == GMS_COMP_MASS)
+            for (int c = first; c >= 0; c = gms_comp_next(sim, c)) {
+                int ct = gms_comp_type(sim, c);
+                if (ct == GMS_COMP_MASS) {
+                    double m, cg[3], J[6];
+                    int cgf;
+                    gms_comp_mass(sim, c, &m, cg, &cgf, J);
                     fprintf(o, "    mass \"%s\" in \"%s\": %.9g, CG (%.9g, %.9g, %.9g) in \"%s\", inertia (%.9g, %.9g, "
                                "%.9g, %.9g, %.9g, %.9g)\n",
-                            gms_comp_name(sim, c), gms_frame_name(sim, cc->frame), cc->m, cc->cg[0], cc->cg[1],
-                            cc->cg[2], gms_frame_name(sim, cc->cg_frame), cc->J[0], cc->J[1], cc->J[2], cc->J[3],
-                            cc->J[4], cc->J[5]);
-                else if (n <= 12 || c == r->next)
-                    fprintf(o, "    %s \"%s\" in \"%s\"%s\n", type_word(cc->type), gms_comp_name(sim, c),
-                            gms_frame_name(sim, cc->frame), cc->has_point ? " with point of application" : "");
+                            gms_comp_name(sim, c), gms_frame_name(sim, gms_comp_frame(sim, c)), m, cg[0], cg[1], cg[2],
+                            gms_frame_name(sim, cgf), J[0], J[1], J[2], J[3], J[4], J[5]);
+                } else if (n <= 12 || c == first)
+                    fprintf(o, "    %s \"%s\" in \"%s\"%s\n", type_word(ct), gms_comp_name(sim, c),
+                            gms_frame_name(sim, gms_comp_frame(sim, c)),
+                            gms_comp_has_point(sim, c) ? " with point of application" : "");
             }
-            if (n > 12 && sim->comp[r->next].type != GMS_COMP_MASS)
-                fprintf(o, "    ... %d %s components in all\n", n, type_word(r->type));
+            if (n > 12 && gms_comp_type(sim, first) != GMS_COMP_MASS)
+                fprintf(o, "    ... %d %s components in all\n", n, type_word(type));
         }
     }
 
@@ -137,7 +154,7 @@ void gms_scenario_describe(gms_scenario *sc, FILE *o)
         gms_model *m = gms_model_get(sim, i);
         const gms_model_class *c = gms_model_class_of(m);
         fprintf(o, "  \"%s\": %s (%s)", gms_model_name(m), c->keyword, kinds[c->kind]);
-        if (m->every > 1) fprintf(o, ", every %d cycles", m->every);
+        if (gms_model_every(m) > 1) fprintf(o, ", every %d cycles", gms_model_every(m));
         if (c->summary) fprintf(o, " -- %s", c->summary);
         fputc('\n', o);
     }
@@ -152,7 +169,7 @@ void gms_scenario_describe(gms_scenario *sc, FILE *o)
                 fprintf(o, "  when the condition of %s becomes true: %s", e->label, acts[e->action.type]);
             if (e->action.body >= 0) fprintf(o, " \"%s\"", gms_body_name(sim, e->action.body));
             if (e->action.body2 >= 0) fprintf(o, " to \"%s\"", gms_body_name(sim, e->action.body2));
-            if (e->action.model >= 0) fprintf(o, " \"%s\" %s = %g", gms_model_name(sim->model[e->action.model]),
+            if (e->action.model >= 0) fprintf(o, " \"%s\" %s = %g", gms_model_name(gms_model_get(sim, e->action.model)),
                                               e->action.key, e->action.value);
             if (e->action.text[0]) fprintf(o, " \"%s\"", e->action.text);
             fputc('\n', o);

@@ -1,0 +1,70 @@
+/* The executive layer (src/exec): the simulation object, link
+ * orchestration, the scheduler of the cycle, docking, models and their
+ * executive calls, events and named quantities.  Uses every engine layer
+ * below it (integ, body, frame, math, base).  The run driver (run.c, io.c)
+ * lives here for now and uses this header until it moves onto the public API.
+ *
+ * CONFIGURATION: model instances (class, name, cycle multiple), which models
+ * have stage functions for which body, events (what and when), the
+ * parameter hook.
+ * STATE (what a checkpoint saves):
+ *   gms_model.rng             [nmodel] random stream position
+ *   gms_model.data            [nmodel] each model's private state (its class
+ *                             says what to save)
+ *   gms_event.fired, was_true [nevent]
+ *   (the scheduler's order, runs and particle flags are derived: rebuilt
+ *    from the body state whenever sim->bd->order_dirty is set, which a
+ *    restore sets) */
+#ifndef GMS_EXEC_H
+#define GMS_EXEC_H
+#include "integ/integ.h"
+
+struct gms_model {
+    const gms_model_class *cls;
+    gms_sim *sim;
+    int id, name;
+    int every;            /* runs on cycles that are multiples of it */
+    gms_rng rng;
+    void *data;           /* cls->size bytes */
+};
+
+typedef struct gms_exec gms_exec;
+struct gms_exec {
+    /* configuration */
+    gms_names model_names;
+    int model_cap;
+    int **stage_of;           /* [stage_cap] per body: models with a stage function ([lk.nstage]) */
+    int stage_cap;
+    gms_param_fn param_fn;
+    void *param_ctx;
+    int default_geo;          /* the default Earth rotation was made at link */
+    gms_event *events;        /* [nevent] */
+    int nevent, event_cap;
+    struct gms_qblock *qblocks;       /* named body quantities, refreshed each cycle */
+    double qty_time, qty_elapsed;     /* "sim".time, "sim".elapsed */
+    /* the scheduler: derived from the state, rebuilt when bd->order_dirty */
+    int *order, norder;       /* [nbody] propagation order (children before parent) */
+    gms_prun *runs;           /* [nbody] */
+    int nrun;
+    unsigned char *fast;      /* [nbody] on the particle path */
+    int *mass_body, nmass;    /* [nbody] bodies with a mass summation */
+};
+
+/* link (exec/link.c) */
+int  gms_exec_link_(gms_sim *sim);
+/* the cycle's propagation (exec/sched.c) */
+int  gms_sched_alloc_(gms_sim *sim);
+int  gms_sched_step_(gms_sim *sim);
+void gms_sched_free_(gms_sim *sim);
+/* a docked stack's step, at its lead member (exec/attach.c) */
+int  gms_stack_advance_(gms_sim *sim, int body, double t, double h);
+/* events and named quantities (exec/event.c) */
+int  gms_event_run_(gms_sim *sim);
+void gms_body_quantities_(gms_sim *sim);
+void gms_quantity_free_(gms_sim *sim);
+/* models (exec/model.c) */
+void gms_model_free_all_(gms_sim *sim);
+int  gms_model_run_(gms_sim *sim, int kind);
+int  gms_model_stage_(gms_sim *sim, int body, double t);
+
+#endif

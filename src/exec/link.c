@@ -1,0 +1,197 @@
+/* The link step: after the whole configuration is known, bind transforms to
+ * the bodies and models that compute them, resolve composites and chains,
+ * check consistency, allocate the state and compute initial states.  The
+ * layers do their parts (gms_body_bind_, gms_comp_link_all_, ...); the
+ * order is the executive's, and so are the models' link and start calls. */
+#include "exec/exec.h"
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Without anything relating "geographic" to "inertial", the Earth turns
+ * about z at its rate, zero angle at TimeIC (conventions.md). */
+static int default_geographic(gms_sim *sim)
+{
+    for (int i = 0; i < sim->fr->nxf; i++) {
+        const gms_xform_cfg *r = &sim->fr->xc[i];
+        if (r->to == GMS_FRAME_GEOGRAPHIC || r->from == GMS_FRAME_GEOGRAPHIC) return 0;
+    }
+    int x = gms_xform_declare(sim, NULL, GMS_FRAME_GEOGRAPHIC, GMS_FRAME_INERTIAL);
+    if (x < 0) return x;
+    gms_xf v;
+    gms_xf_identity(&v);
+    v.w[2] = 7.2921151467e-5;
+    sim->fr->xc[x].cls = GMS_XF_MODEL;
+    sim->fr->xc[x].model = -1;
+    gms_xform_set_value_(sim, x, &v, sim->t0);
+    sim->ex->default_geo = 1;
+    return 0;
+}
+
+/* Initial state of one body; returns 1 when a transform it needs has no
+ * value yet (another body's attitude), so it is retried later. */
+static int init_state(gms_sim *sim, int b)
+{
+    gms_body_cfg *br_c = &sim->bd->cfg[b];
+    gms_body_lk *br_k = &sim->bd->lk[b];
+    double t0 = sim->t0;
+    double *T = br_k->tslot >= 0 ? GMS_TR(sim, 0, br_k->tslot) : NULL;
+    double *R = br_k->rslot >= 0 ? GMS_RR(sim, 0, br_k->rslot) : NULL;
+    if (T) {
+        int from = br_c->init_frame >= 0 ? br_c->init_frame : br_c->tframe;
+        double p[3], v[3];
+        if (from == br_c->tframe) {
+            gms_v3_copy(p, br_c->pos0);
+            gms_v3_copy(v, br_c->vel0);
+        } else {
+            int x = gms_xform_lookup(sim, br_c->tframe, from);
+            if (x < 0) return x;
+            const gms_xf *xv = gms_xform_eval(sim, x, t0);
+            if (!xv) return 1;
+            gms_xf_point_vel(xv, br_c->pos0, br_c->vel0, p, v);
+        }
+        memset(T, 0, GMS_TS * sizeof *T);
+        gms_v3_copy(T, p);
+        gms_v3_copy(T + 3, v);
+    }
+    if (R) {
+        double q[4];
+        int ref = br_c->init_frame >= 0 ? br_c->init_frame : br_c->qframe;
+        if (br_c->att_is_q || !br_c->has_att) {
+            gms_q_copy(q, br_c->q0);
+        } else {
+            gms_euler_to_q(q, &br_c->seq, br_c->euler0);
+        }
+        if (ref != br_c->qframe) {
+            /* Q_FR = Q_F,ref (x) Q_ref,R */
+            if (ref == br_c->rframe)
+                return gms_err_(sim, GMS_EINPUT, "body \"%s\": the attitude cannot be given relative to its "
+                                "own rotational frame", gms_body_name(sim, b));
+            int x = gms_xform_lookup(sim, ref, br_c->qframe);
+            if (x < 0) return x;
+            const gms_xf *xv = gms_xform_eval(sim, x, t0);
+            if (!xv) return 1;
+            double qr[4];
+            gms_q_from_m3(qr, xv->M);
+            gms_q_mul(q, q, qr);
+        }
+        memset(R, 0, GMS_RS * sizeof *R);
+        gms_q_normalize(R, q);
+        gms_v3_copy(R + 4, br_c->w0);
+        gms_body_push_attitude_(sim, b, T, R, t0);
+    }
+    return 0;
+}
+
+/* The state rings (slots of bodies, then one of each docked stack of the
+ * pool) and the scheduler's arrays; slots in propagation order, so runs of
+ * particles are contiguous. */
+static int alloc_state(gms_sim *sim)
+{
+    int nt = 0, nr = 0, rc;
+    for (int b = 0; b < sim->nbody; b++) {
+        if (sim->bd->cfg[b].tframe >= 0) nt++;
+        if (sim->bd->cfg[b].rframe >= 0) nr++;
+    }
+    int nc = sim->bd->nstack;
+    if ((rc = gms_store_alloc_(sim, nt + nc, nr + nc))) return rc;
+    if ((rc = gms_sched_alloc_(sim))) return rc;
+    gms_store *st = sim->st;
+    gms_exec *ex = sim->ex;
+    ex->norder = gms_body_order_(sim, ex->order);
+    for (int i = 0; i < ex->norder; i++) {
+        int b = ex->order[i];
+        const gms_body_cfg *bc = &sim->bd->cfg[b];
+        gms_body_lk *bk = &sim->bd->lk[b];
+        if (bc->tframe >= 0) {
+            bk->tslot = st->ntslot++;
+            st->tslot_owner[bk->tslot] = b;
+        }
+        if (bc->rframe >= 0) {
+            bk->rslot = st->nrslot++;
+            st->rslot_owner[bk->rslot] = b;
+        }
+        sim->body[b].hist_base = sim->step;
+        if (bc->mprop >= 0) ex->mass_body[ex->nmass++] = b;
+    }
+    sim->bd->order_dirty = 1;
+    return 0;
+}
+
+int gms_exec_link_(gms_sim *sim)
+{
+    int rc;
+    if ((rc = gms_body_bind_(sim))) return rc;
+    if ((rc = gms_xform_resolve_using_(sim, 0))) return rc;
+    /* models claim class-4 transforms and link components */
+    for (int i = 0; i < sim->nmodel; i++) {
+        gms_model *m = sim->model[i];
+        if (m->cls->link && (rc = m->cls->link(m))) return rc < 0 ? rc : GMS_EINPUT;
+    }
+    if ((rc = default_geographic(sim))) return rc;
+    if ((rc = gms_xform_resolve_unbound_(sim))) return rc;
+    /* composites: a pool sized once, so docking allocates nothing */
+    {
+        double v;
+        int n = sim->nbody < 16 ? sim->nbody : 16;
+        if (gms_sim_param(sim, "CompositeMax", &v) == 1) {
+            if (!(v >= 0 && v <= 2147483647.0 && v == floor(v)))
+                return gms_err_(sim, GMS_EINPUT, "CompositeMax must be an integer 0..2147483647 (got %g)", v);
+            /* a stack holds at least two bodies, so more stacks than half
+             * the bodies can never exist: no need to allocate them */
+            n = v > sim->nbody / 2 ? sim->nbody / 2 : (int)v;
+        }
+        sim->bd->nstack = n;
+        sim->bd->stack = calloc((size_t)(n ? n : 1), sizeof *sim->bd->stack);
+        if (!sim->bd->stack) return gms_err_(sim, GMS_ENOMEM, "out of memory");
+    }
+    if ((rc = alloc_state(sim))) return rc;
+    if ((rc = gms_comp_link_all_(sim))) return rc;
+    for (int b = 0; b < sim->nbody; b++)
+        if ((rc = gms_body_handles_(sim, b))) return rc;
+    /* initial states, in as many passes as attitude dependencies need */
+    {
+        char *done = calloc((size_t)sim->nbody + 1, 1);
+        if (!done) return gms_err_(sim, GMS_ENOMEM, "out of memory");
+        int left = sim->nbody, stuck = -1;
+        while (left > 0) {
+            int progress = 0;
+            for (int b = 0; b < sim->nbody; b++) {
+                if (done[b]) continue;
+                rc = init_state(sim, b);
+                if (rc < 0) {
+                    free(done);
+                    return rc;
+                }
+                if (rc == 0) {
+                    done[b] = 1;
+                    left--;
+                    progress = 1;
+                } else {
+                    stuck = b;
+                }
+            }
+            if (!progress) {
+                free(done);
+                /* the reason is in sim->err, which the message overwrites */
+                char why[sizeof sim->err];
+                snprintf(why, sizeof why, "%s", sim->err);
+                return gms_err_(sim, GMS_EINPUT,
+                                "body \"%s\": its initial state depends on transforms that can never have a "
+                                "value before it%s%s%s", gms_body_name(sim, stuck), why[0] ? " (" : "", why,
+                                why[0] ? ")" : "");
+            }
+        }
+        free(done);
+    }
+    /* a mass chain whose components sit in frames related by constant
+     * transforms needs summing only when a component changes */
+    for (int i = 0; i < sim->ex->nmass; i++) gms_body_mass_const_(sim, sim->ex->mass_body[i]);
+    for (int i = 0; i < sim->ex->nmass; i++)
+        if ((rc = gms_comp_sum_mass_(sim, sim->ex->mass_body[i]))) return rc;
+    for (int i = 0; i < sim->nmodel; i++) {
+        gms_model *m = sim->model[i];
+        if (m->cls->start && (rc = m->cls->start(m))) return rc < 0 ? rc : GMS_EINPUT;
+    }
+    return 0;
+}
