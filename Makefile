@@ -28,7 +28,7 @@ FLAGS_NOW  := $(CC) $(ALLCFLAGS)
 $(shell mkdir -p $(BUILD) && { [ "$$(cat $(FLAGS_FILE) 2>/dev/null)" = '$(FLAGS_NOW)' ] || printf '%s\n' '$(FLAGS_NOW)' > $(FLAGS_FILE); })
 
 .SECONDARY:
-.PHONY: memcheck fuzz-ci deps all test check-test asan fuzz fuzz-run bench symbols clean
+.PHONY: memcheck fuzz-ci deps all test check-test asan fuzz fuzz-run bench symbols layers clean
 all: $(BUILD)/gms
 
 $(BUILD)/%.o: %.c $(FLAGS_FILE)
@@ -87,6 +87,7 @@ $(BUILD)/tests/%: $(BUILD)/tests/%.o $(TSOBJ) $(ILIB)
 # (the plain build runs last, so its totals are the closing line)
 test: deps
 	$(MAKE) symbols
+	$(MAKE) layers
 	$(MAKE) memcheck
 	$(MAKE) fuzz-ci
 	$(MAKE) asan
@@ -126,6 +127,14 @@ ASAN_BUILD ?= build-asan
 SANITIZE = -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer
 asan:
 	$(MAKE) BUILD=$(ASAN_BUILD) CC=$(CLANG) OPT="-O1 -g $(SANITIZE)" check-test
+
+# the layer rules of docs/architecture.md, checked on the built objects
+# (objects of sources that moved or went are removed first: they are no
+# part of the build, and their symbols would be read as if they were)
+layers: $(BUILD)/gms
+	@for o in $$(find $(BUILD)/src -name '*.o'); do s=$${o#$(BUILD)/}; \
+	  [ -f "$${s%.o}.c" ] || rm -f "$$o" "$${o%.o}.d"; done
+	sh tests/check_layers.sh $(BUILD)
 
 symbols: $(LIB) $(BUILD)/public.syms
 	sh tests/check_symbols.sh $(LIB) $(BUILD)/public.syms
