@@ -153,6 +153,8 @@ void gms_gravity_defaults_(gms_sim *sim);
  * bypassed): kT = (v, a, a_ext), kR = (qd, wd, wd_ext), where the _ext parts
  * are due to the components' forces and moments (constant over a step) so
  * multistep methods can keep them out of their smooth history. */
+enum { GMS_KT_V = 0, GMS_KT_A = 3, GMS_KT_AX = 6 };    /* kT[9]: v, a, a_ext */
+enum { GMS_KR_QD = 0, GMS_KR_WD = 4, GMS_KR_WX = 7 };  /* kR[10]: qd, wd, wd_ext */
 int  gms_dyn_body_(gms_sim *sim, int body, double t, const double *yT, const double *yR, double *kT, double *kR);
 int  gms_dyn_stack_(gms_sim *sim, int stack, double t, const double *yT, const double *yR, double *kT,
                     double *kR);

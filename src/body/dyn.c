@@ -35,7 +35,7 @@ static int equations(gms_sim *sim, const rigid *o, double t, const double F[3], 
                      const double *yT, const double *yR, double *kT, double *kR)
 {
     if (yT) {
-        gms_v3_copy(kT, yT + 3);
+        gms_v3_copy(kT + GMS_KT_V, yT + 3);
         double a[3] = {0, 0, 0};
         if (sim->bd->grav_on && o->xf_grav >= 0) {
             const gms_xf *g = gms_xform_eval(sim, o->xf_grav, t);
@@ -44,21 +44,21 @@ static int equations(gms_sim *sim, const rigid *o, double t, const double F[3], 
         }
         double ae[3] = {0, 0, 0};
         if (o->mass > 0) gms_v3_scale(ae, F, 1.0 / o->mass);
-        gms_v3_add(kT + 3, a, ae);
-        gms_v3_copy(kT + 6, ae);
+        gms_v3_add(kT + GMS_KT_A, a, ae);
+        gms_v3_copy(kT + GMS_KT_AX, ae);
         if (!gms_finite_n_(kT, 9)) return o->fault(sim, t, o->id, "acceleration");
     }
     if (yR) {
-        gms_q_deriv(kR, yR, yR + 4);
+        gms_q_deriv(kR + GMS_KR_QD, yR, yR + 4);
         if (o->rot) {
             double Jw[3], wxJw[3], rhs[3];
             gms_m3_vec(Jw, o->J, yR + 4);
             gms_v3_cross(wxJw, yR + 4, Jw);
             gms_v3_sub(rhs, M, wxJw);
-            gms_m3_vec(kR + 4, o->Jinv, rhs);
-            gms_m3_vec(kR + 7, o->Jinv, M);
+            gms_m3_vec(kR + GMS_KR_WD, o->Jinv, rhs);
+            gms_m3_vec(kR + GMS_KR_WX, o->Jinv, M);
         } else {
-            memset(kR + 4, 0, 6 * sizeof *kR);   /* particle: constant rate */
+            memset(kR + GMS_KR_WD, 0, 6 * sizeof *kR);   /* particle: constant rate */
         }
         if (!gms_finite_n_(kR, 10)) return o->fault(sim, t, o->id, "angular acceleration");
     }

@@ -83,7 +83,7 @@ static int build(gms_sim *sim, int ci)
         const double *s = TR(sim, 0, br_k->tslot);
         m += br->mass;
         gms_v3_axpy(r, r, br->mass, s);
-        gms_v3_axpy(v, v, br->mass, s + 3);
+        gms_v3_axpy(v, v, br->mass, s + GMS_T_V);
     }
     if (m > 0) {
         gms_v3_scale(r, r, 1.0 / m);
@@ -92,13 +92,14 @@ static int build(gms_sim *sim, int ci)
         /* massless stack: it moves with the lead member */
         const double *s = TR(sim, 0, sim->bd->lk[b0].tslot);
         gms_v3_copy(r, s);
-        gms_v3_copy(v, s + 3);
+        gms_v3_copy(v, s + GMS_T_V);
     }
     c->mass = m;
     double *cT = TR(sim, 0, c->tslot);
     memset(cT, 0, GMS_TS * sizeof *cT);
-    gms_v3_copy(cT, r);
-    gms_v3_copy(cT + 3, v);
+    memset(GMS_AEXT(sim, c->tslot), 0, 3 * sizeof(double));
+    gms_v3_copy(cT + GMS_T_R, r);
+    gms_v3_copy(cT + GMS_T_V, v);
     /* axes: the carrier's; offsets and relative attitudes */
     double Q_CR[4] = {1, 0, 0, 0}, C_CR[9];
     if (car >= 0) gms_q_copy(Q_CR, RR(sim, 0, sim->bd->lk[car].rslot));
@@ -113,7 +114,7 @@ static int build(gms_sim *sim, int ci)
         gms_m3_vec(d_R, M_RT, d_T);
         gms_m3_vec(rho, C_CR, d_R);
         gms_v3_copy(c->rho[k], rho);
-        gms_v3_sub(dv_T, s + 3, v);
+        gms_v3_sub(dv_T, s + GMS_T_V, v);
         gms_m3_vec(dv_R, M_RT, dv_T);
         gms_v3_cross(hc, d_R, dv_R);
         gms_v3_axpy(H_R, H_R, br->mass, hc);
@@ -137,7 +138,7 @@ static int build(gms_sim *sim, int ci)
                 /* own spin angular momentum, in R */
                 double Mq[9];
                 gms_q_to_m3(Mq, q);
-                gms_m3_vec(Jw, Ji, q + 4);
+                gms_m3_vec(Jw, Ji, q + GMS_R_W);
                 gms_m3_tvec(h_R, Mq, Jw);
                 gms_v3_add(H_R, H_R, h_R);
             }
@@ -154,9 +155,9 @@ static int build(gms_sim *sim, int ci)
         if (c->rot_massive) {
             double H_C[3];
             gms_m3_vec(H_C, C_CR, H_R);
-            gms_m3_vec(cR + 4, c->Jinv, H_C);
+            gms_m3_vec(cR + GMS_R_W, c->Jinv, H_C);
         } else if (car >= 0) {
-            gms_v3_copy(cR + 4, RR(sim, 0, sim->bd->lk[car].rslot) + 4);
+            gms_v3_copy(cR + GMS_R_W, RR(sim, 0, sim->bd->lk[car].rslot) + GMS_R_W);
         }
     }
     if (car < 0) c->rslot = -1;

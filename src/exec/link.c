@@ -52,7 +52,7 @@ static int init_state(gms_sim *sim, int b)
         }
         memset(T, 0, GMS_TS * sizeof *T);
         gms_v3_copy(T, p);
-        gms_v3_copy(T + 3, v);
+        gms_v3_copy(T + GMS_T_V, v);
     }
     if (R) {
         double q[4];
@@ -77,7 +77,7 @@ static int init_state(gms_sim *sim, int b)
         }
         memset(R, 0, GMS_RS * sizeof *R);
         gms_q_normalize(R, q);
-        gms_v3_copy(R + 4, br_c->w0);
+        gms_v3_copy(R + GMS_R_W, br_c->w0);
         gms_body_push_attitude_(sim, b, T, R, t0);
     }
     return 0;

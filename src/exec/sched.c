@@ -43,9 +43,9 @@ static int build_runs(gms_sim *sim)
         gms_body_lk *br_k = &sim->bd->lk[b];
         int fast = gms_integ_is_fast_(sim, b);
         /* a body leaving the particle path: the particle loops leave no
-         * external acceleration in the state they write, which the general
-         * path reads for a Cowell step (see gms_integ_advance_) */
-        if (ex->fast[b] && !fast && br_k->tslot >= 0) memset(GMS_TR(sim, 0, br_k->tslot) + 6, 0, 3 * sizeof(double));
+         * external acceleration of their steps, which the general path
+         * reads for a Cowell step (see gms_integ_advance_) */
+        if (ex->fast[b] && !fast && br_k->tslot >= 0) memset(GMS_AEXT(sim, br_k->tslot), 0, 3 * sizeof(double));
         ex->fast[b] = (unsigned char)fast;
         gms_prun *last = sim->ex->nrun ? &sim->ex->runs[sim->ex->nrun - 1] : NULL;
         if (fast && last && last->fast && last->tmethod == br->tmethod && last->xf_grav == br_k->xf_grav &&

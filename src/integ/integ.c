@@ -17,102 +17,40 @@
  * lower-order method (or are too few).  Multistep histories are started by
  * integrating backwards from the current state: RK4 with substeps by
  * default, or the paper's single first-order step with -h. */
-#include "integ/ring.h"
+#include "integ/method.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
 
-const gms_method_desc gms_methods_[GMS_INTEG_COUNT] = {
-    {"rectangular", 1, S0, 0},
-    {"trapezoidal", 2, S0 | S3, 0},
-    {"RK4", 4, S0 | S1 | S2 | S3, 0},
-    {"Cowell", GMS_COWELL_K, S0 | S3, GMS_COWELL_K},
+/* the methods, one line each, in the order of enum gms_method */
+const gms_method *const gms_methods_[GMS_INTEG_COUNT] = {
+    &gms_method_rect,
+    &gms_method_trap,
+    &gms_method_rk4,
+    &gms_method_cowell,
 };
 
 int gms_integ_find(const char *name)
 {
     if (!name) return -1;
     for (int i = 0; i < GMS_INTEG_COUNT; i++)
-        if (strcasecmp(name, gms_methods_[i].name) == 0) return i;
+        if (strcasecmp(name, gms_methods_[i]->name) == 0) return i;
     if (strcasecmp(name, "Euler") == 0) return GMS_INTEG_RECTANGULAR;
     if (strcasecmp(name, "Heun") == 0) return GMS_INTEG_TRAPEZOIDAL;
     return -1;
 }
 
-const char *gms_integ_name(int m) { return (m >= 0 && m < GMS_INTEG_COUNT) ? gms_methods_[m].name : "none"; }
-int gms_integ_order(int m) { return (m >= 0 && m < GMS_INTEG_COUNT) ? gms_methods_[m].order : 0; }
-
-/* ---------------------------------------------------- stage formulas */
-/* group value at stage s (1..3) from y0 and the derivatives so far;
- * hk[j] is the derivative j steps back (hk[0] = k[0]) for Cowell */
-static inline void grp_stage(int m, int s, int n, double h, const double *y0, double k[4][10],
-                             double *ys, const double *const *hk)
-{
-    int i;
-    if (m == GMS_INTEG_RK4) {
-        const double *kk = k[s - 1];
-        double c = s == 3 ? h : 0.5 * h;
-        for (i = 0; i < n; i++) ys[i] = y0[i] + c * kk[i];
-    } else if (m == GMS_INTEG_COWELL && s == 3) {
-        for (i = 0; i < n; i++) {
-            double acc = 0;
-            for (int j = 0; j < GMS_COWELL_K; j++) acc += AB[j] * hk[j][i];
-            ys[i] = y0[i] + h * acc;
-        }
-    } else {
-        double c = s == 3 ? h : 0.5 * h;
-        for (i = 0; i < n; i++) ys[i] = y0[i] + c * k[0][i];
-    }
-}
-
-static inline void grp_final(int m, int n, double h, const double *y0, double k[4][10], double *y1,
-                             const double *const *hk)
-{
-    int i;
-    switch (m) {
-    case GMS_INTEG_RK4:
-        for (i = 0; i < n; i++) y1[i] = y0[i] + h / 6 * (k[0][i] + 2 * k[1][i] + 2 * k[2][i] + k[3][i]);
-        break;
-    case GMS_INTEG_TRAPEZOIDAL:
-        for (i = 0; i < n; i++) y1[i] = y0[i] + 0.5 * h * (k[0][i] + k[3][i]);
-        break;
-    case GMS_INTEG_COWELL:
-        for (i = 0; i < n; i++) {
-            double acc = AM[0] * k[3][i];
-            for (int j = 1; j < GMS_COWELL_K; j++) acc += AM[j] * hk[j - 1][i];
-            y1[i] = y0[i] + h * acc;
-        }
-        break;
-    default:
-        for (i = 0; i < n; i++) y1[i] = y0[i] + h * k[0][i];
-    }
-}
-
-/* Stoermer predictor / Cowell corrector for position from the
- * accelerations; r_{n+1} = 2 r_n - r_{n-1} + h^2 sum(...) */
-static inline void stoermer(double h, const double *r0, const double *rm1, const double *const *ha,
-                            const double *anew, const double *ext, double *r1)
-{
-    for (int i = 0; i < 3; i++) {
-        double acc = ext ? ext[i] : 0;   /* mean external acceleration over the two steps */
-        if (anew) {
-            acc += CO[0] * anew[i];
-            for (int j = 1; j < GMS_COWELL_K; j++) acc += CO[j] * ha[j - 1][i];
-        } else {
-            for (int j = 0; j < GMS_COWELL_K; j++) acc += ST[j] * ha[j][i];
-        }
-        r1[i] = 2 * r0[i] - rm1[i] + h * h * acc;
-    }
-}
+const char *gms_integ_name(int m) { return (m >= 0 && m < GMS_INTEG_COUNT) ? gms_methods_[m]->name : "none"; }
+int gms_integ_order(int m) { return (m >= 0 && m < GMS_INTEG_COUNT) ? gms_methods_[m]->order : 0; }
 
 /* ---------------------------------------------------- one body */
 int gms_integ_needs_history_(const gms_sim *sim, int b)
 {
     const gms_body_st *br = &sim->body[b];
     const gms_body_lk *bk = &sim->bd->lk[b];
-    return (bk->tslot >= 0 && gms_methods_[br->tmethod].multistep) ||
-           (bk->rslot >= 0 && (gms_methods_[br->wmethod].multistep || gms_methods_[br->qmethod].multistep));
+    return (bk->tslot >= 0 && gms_methods_[br->tmethod]->multistep) ||
+           (bk->rslot >= 0 && (gms_methods_[br->wmethod]->multistep || gms_methods_[br->qmethod]->multistep));
 }
 
 /* ---------------------------------------------------- history validity */
@@ -128,7 +66,7 @@ static int stale_groups(const gms_sim *sim, const gms_prop *p)
     if (p->tslot >= 0 && !hist_valid(sim->st->tring, TTAG_AT(sim, p->tslot), p->tmethod)) g |= G_T;
     if (p->rslot >= 0) {
         size_t w = WTAG_AT(sim, p->rslot);
-        const gms_method_desc *wm = &gms_methods_[p->wmethod], *qm = &gms_methods_[p->qmethod];
+        const gms_method *wm = gms_methods_[p->wmethod], *qm = gms_methods_[p->qmethod];
         if (!hist_valid(sim->st->rring, w, p->wmethod)) g |= G_W;
         if (!hist_valid(sim->st->rring, w + 1, p->qmethod) ||
             !hist_at_least(sim->st->rring, w, qm->multistep, wm->order < qm->order ? wm->order : qm->order))
@@ -144,7 +82,7 @@ static int stale_groups(const gms_sim *sim, const gms_prop *p)
 static int rebuild_history(gms_sim *sim, const gms_prop *p, int stale)
 {
     enum { K = GMS_COWELL_K };
-    double keepT[K][GMS_TS], keepR[K][GMS_RS], tagT[K], tagW[K], tagQ[K];
+    double keepT[K][GMS_TS], keepR[K][GMS_RS], tagT[K], tagW[K], tagQ[K], keepA[3];
     const int kt = p->tslot >= 0 && !(stale & G_T);
     const int kw = p->rslot >= 0 && !(stale & G_W), kq = p->rslot >= 0 && !(stale & G_Q);
     for (int j = 0; j < K; j++) {
@@ -158,22 +96,24 @@ static int rebuild_history(gms_sim *sim, const gms_prop *p, int stale)
             tagQ[j] = QTAG(sim, j, p->rslot);
         }
     }
+    if (kt) memcpy(keepA, AEXT(sim, p->tslot), sizeof keepA);
     int rc = gms_integ_start_prop_(sim, p);
     if (rc) return rc;
+    if (kt) memcpy(AEXT(sim, p->tslot), keepA, sizeof keepA);
     for (int j = 0; j < K; j++) {
         if (kt) {
             memcpy(TR(sim, j, p->tslot), keepT[j], sizeof keepT[j]);
             TTAG(sim, j, p->tslot) = tagT[j];
         }
         double *R = p->rslot >= 0 ? RR(sim, j, p->rslot) : NULL;
-        if (kw) {   /* w[3] at 4, its derivative at 11 */
-            memcpy(R + 4, keepR[j] + 4, 3 * sizeof(double));
-            memcpy(R + 11, keepR[j] + 11, 3 * sizeof(double));
+        if (kw) {   /* the rate and its derivative */
+            memcpy(R + GMS_R_W, keepR[j] + GMS_R_W, 3 * sizeof(double));
+            memcpy(R + GMS_R_WD, keepR[j] + GMS_R_WD, 3 * sizeof(double));
             WTAG(sim, j, p->rslot) = tagW[j];
         }
-        if (kq) {   /* q[4] at 0, its derivative at 7 */
-            memcpy(R, keepR[j], 4 * sizeof(double));
-            memcpy(R + 7, keepR[j] + 7, 4 * sizeof(double));
+        if (kq) {   /* the quaternion and its derivative */
+            memcpy(R + GMS_R_Q, keepR[j] + GMS_R_Q, 4 * sizeof(double));
+            memcpy(R + GMS_R_QD, keepR[j] + GMS_R_QD, 4 * sizeof(double));
             QTAG(sim, j, p->rslot) = tagQ[j];
         }
     }
@@ -207,19 +147,18 @@ int gms_integ_advance_(gms_sim *sim, const gms_prop *p, double t, double h, doub
         /* backward start and explicit sub-stepping use RK4 or Euler */
         tm = wm = qm = (sim->paper_start ? GMS_INTEG_RECTANGULAR : GMS_INTEG_RK4);
     }
-    const int tc = tm == GMS_INTEG_COWELL, wc = wm == GMS_INTEG_COWELL;
+    const gms_method *MT = gms_methods_[tm], *MW = gms_methods_[wm], *MQ = gms_methods_[qm];
+    const int tc = MT->split, wc = MW->split;
     /* The Stoermer recursion r+ = 2 r - r- + h^2 sum(...) spans two steps:
      * the external (piecewise constant) acceleration adds h^2/2 (A- + A)
-     * to it, A- being that of the previous step.  Every step leaves its A
-     * in the acceleration slot of the state it produces (outT + 6), which
-     * holds it until the S0 evaluation below replaces it with the smooth
-     * acceleration of the history. */
+     * to it, A- being that of the previous step, which every real step
+     * leaves in the store's aext of its slot. */
     double aprev[3] = {0, 0, 0};
-    if (T0 && tc) gms_v3_copy(aprev, T0 + 6);
+    if (T0 && tc) gms_v3_copy(aprev, AEXT(sim, p->tslot));
     int mask = S0;
-    if (T0) mask |= gms_methods_[tm].stages;
-    if (R0) mask |= gms_methods_[wm].stages | gms_methods_[qm].stages;
-    double vk[4][10];   /* velocity-group derivatives: a (smooth part for Cowell) */
+    if (T0) mask |= MT->stages;
+    if (R0) mask |= MW->stages | MQ->stages;
+    double vk[4][10];   /* velocity-group derivatives: a (its smooth part for a split method) */
     for (int s = 0; s <= 3; s++) {
         if (!(mask & (1 << s))) continue;
         double ts = t + C_STAGE[s] * h;
@@ -231,16 +170,16 @@ int gms_integ_advance_(gms_sim *sim, const gms_prop *p, double t, double h, doub
                     double e2[3];
                     gms_v3_add(e2, aprev, eT[0]);
                     gms_v3_scale(e2, e2, 0.5);
-                    stoermer(h, T0, TR(sim, 1, p->tslot), hT, NULL, e2, yT);
-                    grp_stage(tm, s, 3, h, T0 + 3, vk, yT + 3, hT);
+                    MT->position(h, T0 + GMS_T_R, TR(sim, 1, p->tslot) + GMS_T_R, hT, NULL, e2, yT);
+                    MT->stage(s, 3, h, T0 + GMS_T_V, vk, yT + 3, hT);
                     gms_v3_axpy(yT + 3, yT + 3, h, eT[0]);
                 } else {
-                    grp_stage(tm, s, 6, h, T0, kT, yT, NULL);
+                    MT->stage(s, 6, h, T0, kT, yT, NULL);
                 }
             }
             if (R0) {
-                grp_stage(qm, s, 4, h, R0, kq, yR, hq);
-                grp_stage(wm, s, 3, h, R0 + 4, kw, yR + 4, hw);
+                MQ->stage(s, 4, h, R0 + GMS_R_Q, kq, yR, hq);
+                MW->stage(s, 3, h, R0 + GMS_R_W, kw, yR + 4, hw);
                 if (wc && s == 3) gms_v3_axpy(yR + 4, yR + 4, h, eW[0]);
                 gms_q_normalize(yR, yR);
             }
@@ -249,66 +188,68 @@ int gms_integ_advance_(gms_sim *sim, const gms_prop *p, double t, double h, doub
         if ((rc = p->deriv(sim, p->id, ts, T0 ? sT : NULL, R0 ? sR : NULL, T0 ? kT[s] : NULL, R0 ? kR : NULL)))
             return rc;
         if (T0) {
-            gms_v3_copy(eT[s], kT[s] + 6);
-            if (tc) gms_v3_sub(vk[s], kT[s] + 3, kT[s] + 6);
-            else gms_v3_copy(vk[s], kT[s] + 3);
+            gms_v3_copy(eT[s], kT[s] + GMS_KT_AX);
+            if (tc) gms_v3_sub(vk[s], kT[s] + GMS_KT_A, kT[s] + GMS_KT_AX);
+            else gms_v3_copy(vk[s], kT[s] + GMS_KT_A);
         }
         if (R0) {
-            memcpy(kq[s], kR, 4 * sizeof(double));
-            gms_v3_copy(eW[s], kR + 7);
-            if (wc) gms_v3_sub(kw[s], kR + 4, kR + 7);
-            else gms_v3_copy(kw[s], kR + 4);
+            memcpy(kq[s], kR + GMS_KR_QD, 4 * sizeof(double));
+            gms_v3_copy(eW[s], kR + GMS_KR_WX);
+            if (wc) gms_v3_sub(kw[s], kR + GMS_KR_WD, kR + GMS_KR_WX);
+            else gms_v3_copy(kw[s], kR + GMS_KR_WD);
         }
         if (s == 0) {
             /* the ring keeps the smooth part of the derivative: history for
              * the multistep methods, whatever method is selected now */
-            if (T0) gms_v3_sub(T0 + 6, kT[0] + 3, kT[0] + 6);
+            if (T0) gms_v3_sub(T0 + GMS_T_A, kT[0] + GMS_KT_A, kT[0] + GMS_KT_AX);
             if (R0) {
-                memcpy(R0 + 7, kR, 4 * sizeof(double));
-                gms_v3_sub(R0 + 11, kR + 4, kR + 7);
+                memcpy(R0 + GMS_R_QD, kR + GMS_KR_QD, 4 * sizeof(double));
+                gms_v3_sub(R0 + GMS_R_WD, kR + GMS_KR_WD, kR + GMS_KR_WX);
             }
             for (int j = 0; j < GMS_COWELL_K; j++) {
-                if (T0) hT[j] = TR(sim, j, p->tslot) + 6;
+                if (T0) hT[j] = TR(sim, j, p->tslot) + GMS_T_A;
                 if (R0) {
-                    hq[j] = RR(sim, j, p->rslot) + 7;
-                    hw[j] = RR(sim, j, p->rslot) + 11;
+                    hq[j] = RR(sim, j, p->rslot) + GMS_R_QD;
+                    hw[j] = RR(sim, j, p->rslot) + GMS_R_WD;
                 }
             }
         }
     }
     if (T0) {
+        double ae[3];   /* the external acceleration over this step */
         if (tc) {
-            /* Stoermer-Cowell / Adams-Moulton on the smooth part; the
-             * external part is constant over the step: exactly h and h^2/2 */
-            double ae[3], e2[3];
+            /* the position from the accelerations, the velocity on the
+             * smooth part; the external part is constant over the step:
+             * exactly h and h^2/2 */
+            double e2[3];
             gms_v3_add(ae, eT[0], eT[3]);
             gms_v3_scale(ae, ae, 0.5);
             gms_v3_add(e2, aprev, ae);
             gms_v3_scale(e2, e2, 0.5);
-            stoermer(h, T0, TR(sim, 1, p->tslot), hT, vk[3], e2, outT);
-            grp_final(tm, 3, h, T0 + 3, vk, outT + 3, hT);
-            gms_v3_axpy(outT + 3, outT + 3, h, ae);
-            gms_v3_copy(outT + 6, ae);
+            MT->position(h, T0 + GMS_T_R, TR(sim, 1, p->tslot) + GMS_T_R, hT, vk[3], e2, outT + GMS_T_R);
+            MT->final(3, h, T0 + GMS_T_V, vk, outT + GMS_T_V, hT);
+            gms_v3_axpy(outT + GMS_T_V, outT + GMS_T_V, h, ae);
         } else {
-            grp_final(tm, 6, h, T0, kT, outT, NULL);
-            /* this step's external acceleration, for a Cowell step next */
+            MT->final(6, h, T0, kT, outT, NULL);
             if (mask & S3) {
-                gms_v3_add(outT + 6, eT[0], eT[3]);
-                gms_v3_scale(outT + 6, outT + 6, 0.5);
+                gms_v3_add(ae, eT[0], eT[3]);
+                gms_v3_scale(ae, ae, 0.5);
             } else {
-                gms_v3_copy(outT + 6, eT[0]);
+                gms_v3_copy(ae, eT[0]);
             }
         }
+        /* for a split method's step next (not by the backward start) */
+        if (use_hist) gms_v3_copy(AEXT(sim, p->tslot), ae);
         if (!gms_finite_n_(outT, 6))
             return prop_fault(sim, p, t + h, "position or velocity");
     }
     if (R0) {
-        grp_final(qm, 4, h, R0, kq, outR, hq);
-        grp_final(wm, 3, h, R0 + 4, kw, outR + 4, hw);
+        MQ->final(4, h, R0 + GMS_R_Q, kq, outR + GMS_R_Q, hq);
+        MW->final(3, h, R0 + GMS_R_W, kw, outR + GMS_R_W, hw);
         if (wc) {
             double we[3];
             gms_v3_add(we, eW[0], eW[3]);
-            gms_v3_axpy(outR + 4, outR + 4, 0.5 * h, we);
+            gms_v3_axpy(outR + GMS_R_W, outR + GMS_R_W, 0.5 * h, we);
         }
         if (!gms_finite_n_(outR, 7))
             return prop_fault(sim, p, t + h, "attitude or angular rate");
@@ -318,10 +259,10 @@ int gms_integ_advance_(gms_sim *sim, const gms_prop *p, double t, double h, doub
     }
     if (use_hist) {
         /* the entry made, tagged with the order of each group's method */
-        if (T0 && outT == TR(sim, GMS_RING - 1, p->tslot)) TTAG(sim, GMS_RING - 1, p->tslot) = gms_methods_[tm].order;
+        if (T0 && outT == TR(sim, GMS_RING - 1, p->tslot)) TTAG(sim, GMS_RING - 1, p->tslot) = MT->order;
         if (R0 && outR == RR(sim, GMS_RING - 1, p->rslot)) {
-            WTAG(sim, GMS_RING - 1, p->rslot) = gms_methods_[wm].order;
-            QTAG(sim, GMS_RING - 1, p->rslot) = gms_methods_[qm].order;
+            WTAG(sim, GMS_RING - 1, p->rslot) = MW->order;
+            QTAG(sim, GMS_RING - 1, p->rslot) = MQ->order;
         }
     }
     return 0;
@@ -364,12 +305,12 @@ int gms_integ_start_prop_(gms_sim *sim, const gms_prop *p)
         double *R0 = p->rslot >= 0 ? RR(sim, 0, p->rslot) : NULL;
         if ((rc = p->deriv(sim, p->id, t - j * h, T0, R0, T0 ? kT : NULL, R0 ? kR : NULL))) goto done;
         if (T0) {
-            gms_v3_sub(T0 + 6, kT + 3, kT + 6);
+            gms_v3_sub(T0 + GMS_T_A, kT + GMS_KT_A, kT + GMS_KT_AX);
             memcpy(TR(sim, j, p->tslot), T0, GMS_TS * sizeof(double));
         }
         if (R0) {
-            memcpy(R0 + 7, kR, 4 * sizeof(double));
-            gms_v3_sub(R0 + 11, kR + 4, kR + 7);
+            memcpy(R0 + GMS_R_QD, kR + GMS_KR_QD, 4 * sizeof(double));
+            gms_v3_sub(R0 + GMS_R_WD, kR + GMS_KR_WD, kR + GMS_KR_WX);
             memcpy(RR(sim, j, p->rslot), R0, GMS_RS * sizeof(double));
         }
     }
@@ -385,7 +326,7 @@ done:
         rc = p->deriv(sim, p->id, t, T0, R0, T0 ? kT : NULL, R0 ? kR : NULL);
         /* the external acceleration over the step into the current state,
          * as the backward start integrated it (see gms_integ_advance_) */
-        if (!rc && T0) gms_v3_copy(T0 + 6, kT + 6);
+        if (!rc && T0) gms_v3_copy(AEXT(sim, p->tslot), kT + GMS_KT_AX);
     }
     for (int j = 0; !rc && j < GMS_COWELL_K; j++) {
         if (p->tslot >= 0) TTAG(sim, j, p->tslot) = TAG_START;
@@ -439,9 +380,10 @@ int gms_store_alloc_(gms_sim *sim, int nt, int nr)
         st->rring[k] = calloc((size_t)(st->rslot_cap ? st->rslot_cap : 1) * (GMS_RS + 2), sizeof(double));
         if (!st->tring[k] || !st->rring[k]) return gms_err_(sim, GMS_ENOMEM, "out of memory for states");
     }
+    st->aext = calloc((size_t)st->tslot_cap * 3 + 1, sizeof(double));
     st->tslot_owner = calloc((size_t)st->tslot_cap + 1, sizeof(int));
     st->rslot_owner = calloc((size_t)st->rslot_cap + 1, sizeof(int));
-    if (!st->tslot_owner || !st->rslot_owner) return gms_err_(sim, GMS_ENOMEM, "out of memory");
+    if (!st->aext || !st->tslot_owner || !st->rslot_owner) return gms_err_(sim, GMS_ENOMEM, "out of memory");
     return 0;
 }
 
@@ -453,6 +395,7 @@ void gms_store_free_(gms_sim *sim)
         free(st->tring[k]);
         free(st->rring[k]);
     }
+    free(st->aext);
     free(st->tslot_owner);
     free(st->rslot_owner);
     free(st);
@@ -482,13 +425,13 @@ int gms_body_state(const gms_sim *sim, int b, gms_state *st)
     if (r_k->tslot >= 0 && sim->st) {
         const double *s = GMS_TR(sim, 0, r_k->tslot);
         gms_v3_copy(st->r, s);
-        gms_v3_copy(st->v, s + 3);
+        gms_v3_copy(st->v, s + GMS_T_V);
         valid |= 1;
     }
     if (r_k->rslot >= 0 && sim->st) {
         const double *s = GMS_RR(sim, 0, r_k->rslot);
         gms_q_canonical(st->q, s);
-        gms_v3_copy(st->w, s + 4);
+        gms_v3_copy(st->w, s + GMS_R_W);
         valid |= 2;
     }
     return valid;

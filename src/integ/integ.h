@@ -11,6 +11,7 @@
  *                                  then one producer tag per slot
  *   rring[k]                       [rslot_cap * GMS_RS + 2 * rslot_cap]: the
  *                                  same for rotational slots, two tags each
+ *   aext                           [tslot_cap * 3] (does not rotate)
  *   (the pointers rotate; a checkpoint saves entries in the order k)
  * CONFIGURATION (fixed at link): ntslot, nrslot (slots of bodies; stacks use
  * slots ntslot + stack and nrslot + stack), tslot_owner, rslot_owner. */
@@ -21,20 +22,29 @@
 #define GMS_RING       8      /* retained states: current + 7 previous */
 #define GMS_COWELL_K   6      /* points used by the Cowell predictor/corrector */
 
-/* sizes of one ring entry */
-#define GMS_TS 9   /* r[3] v[3] a[3] */
-#define GMS_RS 14  /* q[4] w[3] qd[4] wd[3] */
+/* One ring entry of a translational slot: position, velocity and the
+ * smooth part of the acceleration (what the history of the multistep
+ * methods integrates; without the components' forces), valid once the
+ * entry was evaluated (at the S0 stage of the step from it) */
+enum { GMS_T_R = 0, GMS_T_V = 3, GMS_T_A = 6, GMS_TS = 9 };
+/* of a rotational slot: the quaternion Q_FR, the rate, and their smooth
+ * derivatives (the rate's without the components' moments) */
+enum { GMS_R_Q = 0, GMS_R_W = 4, GMS_R_QD = 7, GMS_R_WD = 11, GMS_RS = 14 };
 
 typedef struct gms_store {
     int ntslot, nrslot, tslot_cap, rslot_cap;
     double *tring[GMS_RING];  /* ring[0] is current */
     double *rring[GMS_RING];
+    double *aext;             /* [tslot_cap * 3] external acceleration over the step
+                                 that made the current entry (the Stoermer recursion
+                                 spans two steps) */
     int *tslot_owner;         /* [tslot_cap] body of each body slot */
     int *rslot_owner;
 } gms_store;
 
 #define GMS_TR(sim, k, s) ((sim)->st->tring[k] + (size_t)(s) * GMS_TS)
 #define GMS_RR(sim, k, s) ((sim)->st->rring[k] + (size_t)(s) * GMS_RS)
+#define GMS_AEXT(sim, s) ((sim)->st->aext + (size_t)(s) * 3)
 
 /* the store for nt translational and nr rotational slots (sim->st) */
 int  gms_store_alloc_(gms_sim *sim, int nt, int nr);
@@ -49,14 +59,9 @@ static inline int gms_body_hist_(const gms_sim *sim, int b)
     return n > GMS_RING ? GMS_RING : (int)n;
 }
 
-/* the method table */
-typedef struct gms_method_desc {
-    const char *name;
-    int order;
-    int stages;       /* bitmask of canonical stages S0..S3 */
-    int multistep;    /* history points needed */
-} gms_method_desc;
-extern const gms_method_desc gms_methods_[GMS_INTEG_COUNT];
+/* the method table: one entry per enum gms_method (integ/method.h) */
+typedef struct gms_integ_method gms_method;
+extern const gms_method *const gms_methods_[GMS_INTEG_COUNT];
 
 /* A propagated state: a free body's or a docked stack's */
 typedef int (*gms_deriv_fn)(gms_sim *sim, int id, double t, const double *yT, const double *yR,
