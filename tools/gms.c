@@ -5,6 +5,7 @@
  *   gms plot DIR                 draw PNGs of a run's outputs with gnuplot
  *
  * Without FILE, `gms run` runs the built-in section-8 rendezvous. */
+#include "gms/ckpt.h"
 #include "gms/gms.h"
 #include "gms/init.h"
 #include "gms/io.h"
@@ -41,6 +42,11 @@ static void usage(FILE *f)
             "  --out DIR         output directory (default ./<file's base name>.out/)\n"
             "  --log-dt SEC      states.csv interval (0 = every step)\n"
             "  --quiet           no progress, summary only\n"
+            "  --checkpoint-at SEC     write DIR/checkpoint-STEP.gmsck after the cycle SEC after\n"
+            "                          TimeIC (rounded to the step grid; repeatable)\n"
+            "  --checkpoint-every SEC  write a checkpoint every SEC of simulated time\n"
+            "  --restart CKPT    continue the run a checkpoint of the same scenario saved,\n"
+            "                    writing the outputs from its cycle on\n"
             "exit status: 0 success, 1 input error, 2 run-time fault, 130/143 interrupted\n");
 }
 
@@ -139,38 +145,70 @@ int main(int argc, char **argv)
         fprintf(stderr, "gms: error: out of memory\n");
         return 1;
     }
-    const char *file = NULL, *out = NULL;
-    double duration = 0, logdt = 0;
-    int has_dur = 0, has_log = 0, quiet = 0;
+    const char *file = NULL, *out = NULL, *restart = NULL;
+    double duration = 0, logdt = 0, ck_every = 0;
+    int has_dur = 0, has_log = 0, quiet = 0, has_every = 0;
+    /* --checkpoint-at times; at most one per argument */
+    double *ck_at = malloc((size_t)argc * sizeof *ck_at);
+    int64_t *ck_steps = malloc((size_t)argc * sizeof *ck_steps);
+    size_t nck = 0;
+    if (!ck_at || !ck_steps) {
+        free(ck_at);
+        free(ck_steps);
+        gms_scenario_free(sc);
+        fprintf(stderr, "gms: error: out of memory\n");
+        return 1;
+    }
+#define FAIL_ARGS()                                                                                          \
+    do {                                                                                                     \
+        free(ck_at);                                                                                         \
+        free(ck_steps);                                                                                      \
+        gms_scenario_free(sc);                                                                               \
+        return 1;                                                                                            \
+    } while (0)
     for (int i = 2; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "-D") || !strncmp(a, "-D", 2)) {
             const char *v = a[2] ? a + 2 : (i + 1 < argc ? argv[++i] : NULL);
             if (!v || !*v) {
                 fprintf(stderr, "gms: error: -D needs NAME[=VALUE]\n");
-                gms_scenario_free(sc);
-                return 1;
+                FAIL_ARGS();
             }
             gms_scenario_define(sc, v);
-        } else if (!strcmp(a, "--duration") || !strcmp(a, "--log-dt") || !strcmp(a, "--out")) {
+        } else if (!strcmp(a, "--duration") || !strcmp(a, "--log-dt") || !strcmp(a, "--out") ||
+                   !strcmp(a, "--checkpoint-at") || !strcmp(a, "--checkpoint-every") || !strcmp(a, "--restart")) {
             if (i + 1 >= argc) {
                 fprintf(stderr, "gms: error: %s needs a value\n", a);
-                gms_scenario_free(sc);
-                return 1;
+                FAIL_ARGS();
             }
             const char *v = argv[++i];
+            int run_only = !strcmp(a, "--checkpoint-at") || !strcmp(a, "--checkpoint-every") || !strcmp(a, "--restart");
+            if (is_check && run_only) {
+                fprintf(stderr, "gms: error: %s is an option of gms run\n", a);
+                FAIL_ARGS();
+            }
             if (!strcmp(a, "--out")) out = v;
-            else if (!strcmp(a, "--duration")) {
-                if (parse_num(a, v, &duration)) {
-                    gms_scenario_free(sc);
-                    return 1;
+            else if (!strcmp(a, "--restart")) {
+                if (restart) {
+                    fprintf(stderr, "gms: error: more than one --restart given\n");
+                    FAIL_ARGS();
                 }
+                restart = v;
+            } else if (!strcmp(a, "--duration")) {
+                if (parse_num(a, v, &duration)) FAIL_ARGS();
                 has_dur = 1;
-            } else {
-                if (parse_num(a, v, &logdt)) {
-                    gms_scenario_free(sc);
-                    return 1;
+            } else if (!strcmp(a, "--checkpoint-at")) {
+                if (parse_num(a, v, &ck_at[nck])) FAIL_ARGS();
+                nck++;
+            } else if (!strcmp(a, "--checkpoint-every")) {
+                if (parse_num(a, v, &ck_every)) FAIL_ARGS();
+                if (!(ck_every > 0)) {
+                    fprintf(stderr, "gms: error: --checkpoint-every must be more than 0 s (got %s)\n", v);
+                    FAIL_ARGS();
                 }
+                has_every = 1;
+            } else {
+                if (parse_num(a, v, &logdt)) FAIL_ARGS();
                 has_log = 1;
             }
         } else if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) {
@@ -178,20 +216,17 @@ int main(int argc, char **argv)
         } else if (a[0] == '-' && a[1]) {
             fprintf(stderr, "gms: error: unknown option \"%s\"\n", a);
             usage(stderr);
-            gms_scenario_free(sc);
-            return 1;
+            FAIL_ARGS();
         } else if (!file) {
             file = a;
         } else {
             fprintf(stderr, "gms: error: more than one scenario file given\n");
-            gms_scenario_free(sc);
-            return 1;
+            FAIL_ARGS();
         }
     }
     if (!file && is_check) {
         fprintf(stderr, "gms: error: gms check needs a FILE\n");
-        gms_scenario_free(sc);
-        return 1;
+        FAIL_ARGS();
     }
     /* a value that cannot be used is an error in the diagnostics, and the
      * load below fails with it */
@@ -203,14 +238,50 @@ int main(int argc, char **argv)
     gms_diags_render(d, stderr);
     if (rc) {
         fprintf(stderr, "gms: %d error%s; nothing was run\n", gms_diags_errors(d), gms_diags_errors(d) == 1 ? "" : "s");
-        gms_scenario_free(sc);
-        return 1;
+        FAIL_ARGS();
     }
     if (is_check) {
         gms_scenario_describe(sc, stdout);
         printf("\n%d warning%s\n", gms_diags_warnings(d), gms_diags_warnings(d) == 1 ? "" : "s");
+        free(ck_at);
+        free(ck_steps);
         gms_scenario_free(sc);
         return finish(0);
+    }
+    const gms_params *p = gms_scenario_params(sc);
+    /* checkpoint times on the step grid as After rounds its times */
+    for (size_t i = 0; i < nck; i++) {
+        double n = (p->t0 + ck_at[i] - p->t0) / p->h;
+        if (!(n < 0x1p53)) {
+            fprintf(stderr, "gms: error: --checkpoint-at %.17g is more than 2^53 steps after TimeIC\n", ck_at[i]);
+            FAIL_ARGS();
+        }
+        ck_steps[i] = (int64_t)llround(n);
+    }
+    int64_t every = 0;
+    if (has_every) {
+        double n = ck_every / p->h;
+        if (!(n < 0x1p53)) {
+            fprintf(stderr, "gms: error: --checkpoint-every %.17g is more than 2^53 steps\n", ck_every);
+            FAIL_ARGS();
+        }
+        every = (int64_t)llround(n);
+        if (every < 1) every = 1;
+    }
+    uint8_t hash[GMS_HASH_SIZE];
+    if (gms_scenario_config_hash(sc, hash)) {
+        fprintf(stderr, "gms: error: the scenario's configuration hash is not available\n");
+        FAIL_ARGS();
+    }
+    gms_ckpt_reader *ckr = NULL;
+    if (restart) {
+        ckr = gms_ckpt_reader_open_file(restart, 0);
+        const char *e = ckr ? gms_ckpt_reader_error(ckr) : "out of memory";
+        if (e) {
+            fprintf(stderr, "gms: error: %s: cannot restart: %s\n", restart, e);
+            gms_ckpt_reader_free(ckr);
+            FAIL_ARGS();
+        }
     }
     /* output directory: ./<file's base name>.out/ */
     char outbuf[4096];
@@ -230,7 +301,6 @@ int main(int argc, char **argv)
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
 
-    const gms_params *p = gms_scenario_params(sc);
     summary sum;
     memset(&sum, 0, sizeof sum);
     sum.t0 = p->t0;
@@ -249,15 +319,25 @@ int main(int argc, char **argv)
     o.interrupt = &g_signal;
     o.log = on_log;
     o.log_ctx = &sum;
+    o.ckpt_at = ck_steps;
+    o.nckpt_at = nck;
+    o.ckpt_every = every;
+    o.config_hash = hash;
+    o.scenario = file ? file : "rendezvous.sim";
+    o.restart = ckr;
     int tty = isatty(2) && !quiet;
     if (tty) o.progress = on_progress;
     gms_run_result res;
     gms_sim *sim = gms_scenario_sim(sc);
     int st = gms_run(sim, &o, &res);
     if (tty) fprintf(stderr, "\r%60s\r", "");
+    gms_ckpt_reader_free(ckr);
+    free(ck_at);
+    free(ck_steps);
     if (!res.started) {
         /* nothing was run: no summary of a run that did not happen */
-        fprintf(stderr, "gms: error: %s\n", res.msg);
+        if (restart && st == GMS_EINPUT) fprintf(stderr, "gms: error: %s: cannot restart: %s\n", restart, res.msg);
+        else fprintf(stderr, "gms: error: %s\n", res.msg);
         gms_scenario_free(sc);
         return st == GMS_EINPUT ? 1 : 2;
     }
@@ -265,10 +345,12 @@ int main(int argc, char **argv)
     char title[4 * sizeof p->title];
     gms_io_escape(title, sizeof title, p->title, strlen(p->title), NULL);
     printf("%s\n", title);
-    printf("  simulated %.3f s in %lld steps of %g s (t = %.3f .. %.3f)\n", res.t_end - p->t0, (long long)res.steps,
-           p->h, p->t0, res.t_end);
+    if (restart)
+        printf("  restarted from %s at %.3f s after TimeIC\n", restart, res.t_start - p->t0);
+    printf("  simulated %.3f s in %lld steps of %g s (t = %.3f .. %.3f)\n", res.t_end - res.t_start,
+           (long long)res.steps, p->h, res.t_start, res.t_end);
     if (res.wall > 0)
-        printf("  wall time %.3f s: %.4g x real time, %.3g us per step\n", res.wall, (res.t_end - p->t0) / res.wall,
+        printf("  wall time %.3f s: %.4g x real time, %.3g us per step\n", res.wall, (res.t_end - res.t_start) / res.wall,
                1e6 * res.wall / (double)(res.steps ? res.steps : 1));
     if (sum.n) {
         printf("  events (T+ = time since TimeIC):\n");
@@ -276,6 +358,7 @@ int main(int argc, char **argv)
         if (sum.dropped) printf("  ... %d more in %s/events.log\n", sum.dropped, out);
     }
     printf("  outputs in %s/ (states.csv, outputs.csv, print.txt, events.log)\n", out);
+    if (res.checkpoints) printf("  %d checkpoint%s in %s/\n", res.checkpoints, res.checkpoints == 1 ? "" : "s", out);
     int code = 0;
     if (res.signal) {
         fprintf(stderr, "gms: interrupted by signal %d at t = %.6f; outputs are complete to that cycle\n", res.signal,

@@ -25,6 +25,9 @@ int  gms_io_text(gms_io *io, int ch, const char *s, size_t n);
 int  gms_io_record(gms_io *io, int ch, const void *rec, size_t n);
 /* wait until all queued output is written and flushed; -1 on a write error */
 int  gms_io_flush(gms_io *io);
+/* flush, then the number of bytes written to the channel's file so far (a
+ * checkpoint records where each output stands); -1 on a write error */
+int  gms_io_position(gms_io *io, int ch, uint64_t *bytes);
 /* flush, stop the thread, close the files; on failure the message goes to
  * msg (may be NULL) */
 int  gms_io_close(gms_io *io, char *msg, size_t msgn);

@@ -4,6 +4,7 @@
 #define GMS_RUN_H
 #include <signal.h>
 #include "gms/gms.h"
+#include "gms/ckpt.h"
 
 typedef struct gms_run_opts {
     const char *outdir;          /* created if missing */
@@ -26,6 +27,30 @@ typedef struct gms_run_opts {
     /* every event-log line, also written to events.log */
     gms_log_fn log;
     void *log_ctx;
+    /* Checkpoints (gms/ckpt.h, gms/checkpoint.h): the whole state, written
+     * after the cycles ckpt_at[0..nckpt_at) (cycle counts from TimeIC, any
+     * order, repeats allowed) and after every cycle that is a multiple of
+     * ckpt_every after TimeIC (0: none), once that cycle's samples and print block are
+     * written, to ckpt_dir/checkpoint-STEP.gmsck (ckpt_dir NULL: outdir).
+     * A cycle outside the run (before its first or after its last, or at
+     * the restart cycle itself) is refused before anything is written.
+     * Each file records config_hash (GMS_HASH_SIZE bytes, NULL: zeros) and
+     * scenario (a name, may be NULL) as metadata. */
+    const int64_t *ckpt_at;
+    size_t nckpt_at;
+    int64_t ckpt_every;
+    const char *ckpt_dir;
+    const uint8_t *config_hash;
+    const char *scenario;
+    /* Continue a run from a checkpoint: sim must be built and linked from
+     * the same configuration and not yet stepped.  gms_run refuses a file
+     * written for another configuration hash (when config_hash is given)
+     * or other sample intervals, restores the state (gms_sim_restore) and
+     * writes the outputs from the cycle after the checkpoint's on: each
+     * file starts with its header lines (states.csv, outputs.csv: the
+     * column names; print.txt: the title), then exactly the bytes the
+     * uninterrupted run wrote after the checkpoint was taken. */
+    gms_ckpt_reader *restart;
 } gms_run_opts;
 
 typedef struct gms_run_result {
@@ -34,7 +59,9 @@ typedef struct gms_run_result {
     int started;                 /* 1 once the outputs were opened: 0 means
                                     nothing was run or written */
     int64_t steps;
+    double t_start;              /* TimeIC, or the restart checkpoint's time */
     double t_end, wall;
+    int checkpoints;             /* checkpoint files written */
     char msg[1024];
 } gms_run_result;
 

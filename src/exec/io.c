@@ -30,6 +30,7 @@ typedef struct channel {
     size_t cap;
     size_t head, tail;     /* head: producer, tail: consumer (monotonic) */
     int err;               /* errno of the first failure */
+    uint64_t written;      /* bytes handed to the file (I/O thread) */
     /* the I/O thread's copy of one binary record and its text, sized by
      * gms_io_reserve for the largest record the channel takes */
     unsigned char *rec;
@@ -81,6 +82,7 @@ static void write_out(gms_io *io, channel *c, const void *p, size_t n)
     if (c->err || !n) return;
     errno = 0;
     if (fwrite(p, 1, n, c->f) != n) fail(io, c, errno ? errno : EIO, "write failed");
+    else c->written += n;
 }
 
 /* drain every channel; called by the I/O thread without the lock held for
@@ -318,6 +320,21 @@ int gms_io_flush(gms_io *io)
         if (c->err) bad = 1;
     }
     return bad ? -1 : 0;
+}
+
+int gms_io_position(gms_io *io, int ch, uint64_t *bytes)
+{
+    *bytes = 0;
+    if (ch < 0 || ch >= io->nch) {
+        snprintf(io->errmsg, sizeof io->errmsg, "output channel %d is not open", ch);
+        return -1;
+    }
+    if (gms_io_flush(io)) return -1;
+    /* the thread is idle until the next record: its count is settled */
+    pthread_mutex_lock(&io->mu);
+    *bytes = io->ch[ch].written;
+    pthread_mutex_unlock(&io->mu);
+    return 0;
 }
 
 int gms_io_close(gms_io *io, char *msg, size_t msgn)

@@ -3,9 +3,11 @@
  * on a fault or a signal with every output complete up to the last
  * finished cycle. */
 #include "gms/run.h"
+#include "gms/checkpoint.h"
 #include "gms/io.h"
 #include "internal.h"
 #include <errno.h>
+#include <inttypes.h>
 #include <stddef.h>
 #include <math.h>
 #include <stdlib.h>
@@ -47,7 +49,20 @@ typedef struct run_ctx {
     char *pbuf;
     size_t pcap;
     char perr[128];
+    /* checkpoints */
+    gms_ckpt_writer *ckw;
+    int64_t *ckat;        /* sorted cycles of --checkpoint-at */
+    size_t nckat, ickat;  /* count, next one due */
+    int64_t logk, prtk;
+    /* where the uninterrupted run's files would stand when this run's
+     * stand at 0 (a restart writes only the headers before its rows) */
+    int64_t base[4];
 } run_ctx;
+
+/* the four outputs, in the order checkpoints record their positions */
+static const char *const out_files[4] = {"states.csv", "outputs.csv", "events.log", "print.txt"};
+#define RUN_TAG "RUN "
+#define RUN_VERSION 1u
 
 /* RFC 4180: quote a field that holds a comma, a quote or a line break.
  * Needs cap >= 2 * strlen(s) + 3; returns the length, or -1 if it does
@@ -438,6 +453,177 @@ static void ctx_free(run_ctx *c)
     free(c->outname);
     free(c->outmodel);
     free(c->orec);
+    free(c->ckat);
+    gms_ckpt_writer_free(c->ckw);
+}
+
+static int ckpt_channel(const run_ctx *c, int i)
+{
+    return i == 0 ? c->ch_states : i == 1 ? c->ch_outputs : i == 2 ? c->ch_events : c->ch_print;
+}
+
+static int cmp_i64(const void *a, const void *b)
+{
+    int64_t x = *(const int64_t *)a, y = *(const int64_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* Checkpoint cycles: sorted, each inside the run (after its first cycle
+ * on a restart, which already has its checkpoint); 0 or GMS_EINPUT. */
+static int ckpt_plan(run_ctx *c, int64_t first, int64_t nstop, int restart, gms_run_result *res)
+{
+    const gms_run_opts *o = c->o;
+    if (o->ckpt_every < 0) {
+        snprintf(res->msg, sizeof res->msg, "checkpoint interval of %" PRId64 " steps", o->ckpt_every);
+        return GMS_EINPUT;
+    }
+    if (!o->nckpt_at) return 0;
+    c->ckat = malloc(o->nckpt_at * sizeof *c->ckat);
+    if (!c->ckat) {
+        snprintf(res->msg, sizeof res->msg, "out of memory");
+        return GMS_ENOMEM;
+    }
+    memcpy(c->ckat, o->ckpt_at, o->nckpt_at * sizeof *c->ckat);
+    qsort(c->ckat, o->nckpt_at, sizeof *c->ckat, cmp_i64);
+    size_t n = 0;
+    for (size_t i = 0; i < o->nckpt_at; i++) {
+        int64_t k = c->ckat[i];
+        if (k < first + restart || k > nstop) {
+            double h = c->sim->h;
+            snprintf(res->msg, sizeof res->msg,
+                     "checkpoint at %.10g s after TimeIC (cycle %" PRId64 ") is outside the run%s (cycles %" PRId64
+                     " .. %" PRId64 ", %.10g .. %.10g s)",
+                     (double)k * h, k, restart ? " after the restart" : "", first + restart, nstop,
+                     (double)(first + restart) * h, (double)nstop * h);
+            return GMS_EINPUT;
+        }
+        if (!n || c->ckat[n - 1] != k) c->ckat[n++] = k;
+    }
+    c->nckat = n;
+    return 0;
+}
+
+static int ckpt_due(run_ctx *c, int64_t step)
+{
+    int due = 0;
+    while (c->ickat < c->nckat && c->ckat[c->ickat] <= step) due |= c->ckat[c->ickat++] == step;
+    /* --checkpoint-every: its multiples after TimeIC */
+    return due || (c->o->ckpt_every > 0 && step > 0 && step % c->o->ckpt_every == 0);
+}
+
+/* The run's own state: the sample intervals (a restart with others would
+ * not continue these files) and the output positions. */
+static int ckpt_put_run(run_ctx *c, gms_ckpt_writer *w, const uint64_t pos[4])
+{
+    gms_ckpt_begin(w, RUN_TAG, RUN_VERSION);
+    gms_ckpt_put_i64(w, c->logk);
+    gms_ckpt_put_i64(w, c->prtk);
+    gms_ckpt_put_u64s(w, pos, 4);
+    return gms_ckpt_end(w);
+}
+
+/* Write the checkpoint of the cycle just completed.  The outputs are
+ * flushed first: a checkpoint on disk implies its outputs are too.
+ * 0, GMS_EIO (res->msg) or the status of gms_sim_save. */
+static int ckpt_write(run_ctx *c, gms_run_result *res)
+{
+    gms_sim *sim = c->sim;
+    const gms_run_opts *o = c->o;
+    gms_ckpt_writer *w = c->ckw;
+    uint64_t pos[4];
+    for (int i = 0; i < 4; i++) {
+        if (gms_io_position(c->io, ckpt_channel(c, i), &pos[i])) {
+            snprintf(res->msg, sizeof res->msg, "%s", gms_io_error(c->io));
+            return GMS_EIO;
+        }
+        pos[i] += (uint64_t)c->base[i];
+    }
+    gms_ckpt_writer_reset(w);
+    gms_ckpt_header *h = gms_ckpt_writer_header(w);
+    if (o->config_hash) memcpy(h->config_hash, o->config_hash, GMS_HASH_SIZE);
+    h->step = (uint64_t)sim->step;
+    h->time = gms_sim_time(sim);
+    char v[64];
+    gms_ckpt_writer_set_meta(w, "gms_version", GMS_VERSION);
+    if (o->scenario) gms_ckpt_writer_set_meta(w, "scenario", o->scenario);
+    for (int i = 0; i < 4; i++) {
+        char key[40];
+        snprintf(key, sizeof key, "position:%s", out_files[i]);
+        snprintf(v, sizeof v, "%" PRIu64, pos[i]);
+        gms_ckpt_writer_set_meta(w, key, v);
+    }
+    int rc = gms_sim_save(sim, w);
+    if (rc) {
+        snprintf(res->msg, sizeof res->msg, "checkpoint at cycle %" PRId64 ": %s", sim->step, gms_sim_error(sim));
+        return rc;
+    }
+    ckpt_put_run(c, w, pos);
+    const char *dir = o->ckpt_dir ? o->ckpt_dir : o->outdir;
+    size_t plen = strlen(dir) + sizeof "/checkpoint-.gmsck" + 24;
+    char *path = malloc(plen);
+    if (!path) {
+        snprintf(res->msg, sizeof res->msg, "out of memory");
+        return GMS_ENOMEM;
+    }
+    snprintf(path, plen, "%s/checkpoint-%" PRId64 ".gmsck", dir, sim->step);
+    if (gms_ckpt_writer_write_file(w, path)) {
+        snprintf(res->msg, sizeof res->msg, "%s: %s", path, gms_ckpt_writer_error(w));
+        free(path);
+        return GMS_EIO;
+    }
+    free(path);
+    res->checkpoints++;
+    return 0;
+}
+
+/* A restart: the checkpoint must be this configuration's and these
+ * intervals', inside the run; then the state and the output positions
+ * come back.  0 or GMS_EINPUT (res->msg); nothing is written. */
+static int ckpt_restore(run_ctx *c, int64_t nstop, uint64_t pos[4], gms_run_result *res)
+{
+    gms_sim *sim = c->sim;
+    gms_ckpt_reader *r = c->o->restart;
+    const gms_ckpt_header *h = gms_ckpt_reader_header(r);
+    if (gms_ckpt_reader_error(r)) goto bad;
+    if (c->o->config_hash && gms_ckpt_reader_check_config(r, c->o->config_hash)) goto bad;
+    if (sim->step != 0) {
+        snprintf(res->msg, sizeof res->msg, "restart into a simulation that has already run %" PRId64 " cycles",
+                 sim->step);
+        return GMS_EINPUT;
+    }
+    if (h->step > (uint64_t)nstop) {
+        snprintf(res->msg, sizeof res->msg,
+                 "the checkpoint is at cycle %" PRIu64 " (t = %.17g), after the end of this run (cycle %" PRId64 ")",
+                 h->step, h->time, nstop);
+        return GMS_EINPUT;
+    }
+    if (gms_sim_restore(sim, r)) {
+        snprintf(res->msg, sizeof res->msg, "%s", gms_sim_error(sim));
+        return GMS_EINPUT;
+    }
+    if (sim->step != (int64_t)h->step) {
+        snprintf(res->msg, sizeof res->msg, "the checkpoint's state is at cycle %" PRId64 ", its header says %" PRIu64,
+                 sim->step, h->step);
+        return GMS_EINPUT;
+    }
+    int64_t logk = 0, prtk = 0;
+    gms_ckpt_open_section(r, RUN_TAG, RUN_VERSION, NULL);
+    gms_ckpt_get_i64(r, &logk);
+    gms_ckpt_get_i64(r, &prtk);
+    gms_ckpt_get_u64s(r, pos, 4);
+    gms_ckpt_close_section(r);
+    if (gms_ckpt_reader_finish(r)) goto bad;
+    if (logk != c->logk || prtk != c->prtk) {
+        snprintf(res->msg, sizeof res->msg,
+                 "the checkpointed run sampled states every %" PRId64 " and printed every %" PRId64
+                 " steps; this run would every %" PRId64 " and %" PRId64 " (LogDT, PrintDT or --log-dt differ)",
+                 logk, prtk, c->logk, c->prtk);
+        return GMS_EINPUT;
+    }
+    return 0;
+bad:
+    snprintf(res->msg, sizeof res->msg, "%s", gms_ckpt_reader_error(r));
+    return GMS_EINPUT;
 }
 
 int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
@@ -451,6 +637,7 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
     /* the stop as a step count; a stop that cannot be one is refused
      * before anything is created */
     int64_t nstop, logk, prtk;
+    int st;
     if (o->use_steps) {
         if (o->nsteps < 0 || o->log_every < 1 || o->print_every < 1) {
             snprintf(res->msg, sizeof res->msg, "bad step counts: %lld steps, log every %lld, print every %lld",
@@ -479,14 +666,43 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
         prtk = interval_steps(o->print_dt, sim->h);
     }
     /* sim->step counts from TimeIC, so nstop is also the absolute step */
-    if (mkdir_p(o->outdir, res->msg, sizeof res->msg)) return res->status = GMS_EIO;
+    c.logk = logk;
+    c.prtk = prtk;
+    uint64_t rpos[4] = {0, 0, 0, 0};
+    if (o->restart && (st = ckpt_restore(&c, nstop, rpos, res))) return res->status = st;
+    res->t_start = gms_sim_time(sim);
+    res->t_end = res->t_start;
+    if ((st = ckpt_plan(&c, sim->step, nstop, o->restart != NULL, res))) {
+        ctx_free(&c);
+        return res->status = st;
+    }
+    if (c.nckat || o->ckpt_every > 0) {
+        /* a state that cannot be saved is refused before the run, not at
+         * its first checkpoint */
+        c.ckw = gms_ckpt_writer_new();
+        if (!c.ckw) {
+            snprintf(res->msg, sizeof res->msg, "out of memory");
+            ctx_free(&c);
+            return res->status = GMS_ENOMEM;
+        }
+        if ((st = gms_sim_save(sim, c.ckw))) {
+            snprintf(res->msg, sizeof res->msg, "checkpoints cannot be written: %s", gms_sim_error(sim));
+            ctx_free(&c);
+            return res->status = st;
+        }
+        gms_ckpt_writer_reset(c.ckw);
+    }
+    if (mkdir_p(o->outdir, res->msg, sizeof res->msg)) {
+        ctx_free(&c);
+        return res->status = GMS_EIO;
+    }
 
     /* every buffer is sized here, from the scenario: nothing in the loop
      * allocates, and nothing the bounds allow is cut */
     char *hdr = NULL;
     size_t hdr_n = 0;
     int fault0 = 0;
-    int st = outputs_setup(&c, &hdr, &hdr_n, res, &fault0);
+    st = outputs_setup(&c, &hdr, &hdr_n, res, &fault0);
     if (st) {
         ctx_free(&c);
         return res->status = st;
@@ -542,7 +758,21 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
     if (!rc) rc = text_line(&c, c.ch_print, "", o->title ? o->title : "gms run", "\n");
     if (!rc) rc = gms_io_text(c.io, c.ch_outputs, hdr, hdr_n);
     free(hdr);
-    if (fault0) {
+    if (o->restart) {
+        /* the cycle of the checkpoint was sampled and printed before it was
+         * taken: this run continues after it, and its positions are those
+         * of the uninterrupted run's files less the headers just written */
+        for (int i = 0; i < 4 && !rc; i++) {
+            uint64_t hn;
+            rc = gms_io_position(c.io, ckpt_channel(&c, i), &hn);
+            if (!rc && hn > rpos[i]) {
+                snprintf(res->msg, sizeof res->msg, "%s: the checkpoint says the run had written %" PRIu64
+                         " bytes, fewer than its header lines (%" PRIu64 ")", out_files[i], rpos[i], hn);
+                res->status = GMS_EINPUT;
+            }
+            c.base[i] = (int64_t)(rpos[i] - hn);
+        }
+    } else if (fault0) {
         /* a non-finite output at TimeIC: no sample holds it */
         if (!rc) res->status = GMS_ERUN;
     } else {
@@ -553,9 +783,13 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
         snprintf(res->msg, sizeof res->msg, "%s", rc == -2 ? c.perr : gms_io_error(c.io));
         res->status = GMS_EIO;
     }
+    /* a checkpoint of the initial state, after its samples */
+    if (!res->status && !o->restart && ckpt_due(&c, sim->step) && (st = ckpt_write(&c, res))) res->status = st;
     double w0 = wall_now(), wlast = w0;
     int64_t step0 = sim->step, good = sim->step;
-    while (!res->status && sim->step < nstop) {
+    /* a restart from the cycle a Stop event ended continues no further */
+    int stopped = o->restart && sim->stop_requested;
+    while (!res->status && !stopped && sim->step < nstop) {
         int src = gms_sim_step(sim);
         if (src) {
             snprintf(res->msg, sizeof res->msg, "%s", gms_sim_error(sim));
@@ -576,6 +810,10 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
         if ((sim->step % prtk == 0 || last) && (rc = print_all(&c))) {
             snprintf(res->msg, sizeof res->msg, "%s", rc == -2 ? c.perr : gms_io_error(c.io));
             res->status = GMS_EIO;
+            break;
+        }
+        if (ckpt_due(&c, sim->step) && (st = ckpt_write(&c, res))) {
+            res->status = st;
             break;
         }
         if (o->interrupt && *o->interrupt) {

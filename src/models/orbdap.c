@@ -82,6 +82,7 @@
  * rate_limit (deg/s), mode, jets_cmd (jets commanded on). */
 #include "gms/gms.h"
 #include "gms/models.h"
+#include "gms/ckpt.h"
 #include <math.h>
 #include <string.h>
 
@@ -813,6 +814,114 @@ static int dap_command(gms_model *m, const char *key, double value)
 /* the keys dap_command accepts (checked at load) */
 static const char *const orbdap_params[] = {"mode", "DAP_dband", "DAP_limit", "DAP_gain", NULL};
 
+/* ------------------------------------------------------------ checkpoint */
+/* The run state: mode and reference, the gains chosen by Set, the jet sets
+ * selected for the mass properties last seen, the last cycle's commands
+ * (their off delays still act) and the outputs. */
+static void js_pack(const jetset *js, int32_t *iv, double *dv)
+{
+    iv[0] = js->n;
+    for (int i = 0; i < MAXSET; i++) iv[1 + i] = js->jet[i];
+    memcpy(dv, js->acc, sizeof js->acc);
+    memcpy(dv + 3, js->lin, sizeof js->lin);
+    dv[6] = js->pulse;
+    dv[7] = js->tail;
+}
+
+static int js_unpack(jetset *js, const int32_t *iv, const double *dv)
+{
+    if (iv[0] < 0 || iv[0] > MAXSET) return -1;
+    js->n = iv[0];
+    for (int i = 0; i < MAXSET; i++) {
+        if (i < js->n && (iv[1 + i] < 0 || iv[1 + i] >= NJET)) return -1;
+        js->jet[i] = iv[1 + i];
+    }
+    memcpy(js->acc, dv, sizeof js->acc);
+    memcpy(js->lin, dv + 3, sizeof js->lin);
+    js->pulse = dv[6];
+    js->tail = dv[7];
+    return 0;
+}
+
+#define DAP_NJS 18   /* rot[2][6], trans[6] */
+static jetset *dap_js(orbdap *d, int k) { return k < 12 ? &d->rot[k / 6][k % 6] : &d->trans[k - 12]; }
+
+static int dap_save(gms_model *m, gms_ckpt_writer *w)
+{
+    orbdap *d = gms_model_data(m);
+    int32_t iv[DAP_NJS][1 + MAXSET], vern[NJET], on[NJET];
+    double dv[DAP_NJS][8];
+    for (int k = 0; k < DAP_NJS; k++) js_pack(dap_js(d, k), iv[k], dv[k]);
+    for (int j = 0; j < NJET; j++) vern[j] = d->vern[j], on[j] = d->on[j];
+    const int32_t ints[] = {d->dbi, d->lmi, d->gain, d->started, d->njet, d->mode, d->have_dir, d->dir_init,
+                            d->capture, d->tcmd[0], d->tcmd[1], d->tcmd[2], d->rcmd[0], d->rcmd[1], d->rcmd[2],
+                            d->rcmd_prev[0], d->rcmd_prev[1], d->rcmd_prev[2], d->pool_prev[0], d->pool_prev[1],
+                            d->pool_prev[2]};
+    double f[] = {d->mass_used, d->t_dir, d->tleft, d->o_db, d->o_rl, d->o_mode, d->o_jets};
+    gms_ckpt_begin(w, "ODAP", 1);
+    gms_ckpt_put_i32s(w, ints, sizeof ints / sizeof ints[0]);
+    gms_ckpt_put_f64s(w, f, sizeof f / sizeof f[0]);
+    gms_ckpt_put_f64s(w, d->cg_used, 3);
+    gms_ckpt_put_i32s(w, vern, NJET);
+    gms_ckpt_put_i32s(w, &iv[0][0], DAP_NJS * (1 + MAXSET));
+    gms_ckpt_put_f64s(w, &dv[0][0], DAP_NJS * 8);
+    gms_ckpt_put_f64s(w, d->qref, 4);
+    gms_ckpt_put_f64s(w, d->axis, 3);
+    gms_ckpt_put_f64s(w, d->dir, 3);
+    gms_ckpt_put_f64s(w, d->dir_last, 3);
+    gms_ckpt_put_f64s(w, d->wdir, 3);
+    gms_ckpt_put_f64s(w, d->err, 3);
+    gms_ckpt_put_f64s(w, d->rerr, 3);
+    gms_ckpt_put_i32s(w, on, NJET);
+    gms_ckpt_put_f64s(w, d->until, NJET);
+    gms_ckpt_put_f64s(w, d->o_err, 3);
+    gms_ckpt_put_f64s(w, d->o_rerr, 3);
+    return gms_ckpt_end(w);
+}
+
+static int dap_restore(gms_model *m, gms_ckpt_reader *r)
+{
+    orbdap *d = gms_model_data(m);
+    int32_t iv[DAP_NJS][1 + MAXSET], vern[NJET], on[NJET], i[21];
+    double dv[DAP_NJS][8], f[7];
+    gms_ckpt_open_section(r, "ODAP", 1, NULL);
+    gms_ckpt_get_i32s(r, i, 21);
+    gms_ckpt_get_f64s(r, f, 7);
+    gms_ckpt_get_f64s(r, d->cg_used, 3);
+    gms_ckpt_get_i32s(r, vern, NJET);
+    gms_ckpt_get_i32s(r, &iv[0][0], DAP_NJS * (1 + MAXSET));
+    gms_ckpt_get_f64s(r, &dv[0][0], DAP_NJS * 8);
+    gms_ckpt_get_f64s(r, d->qref, 4);
+    gms_ckpt_get_f64s(r, d->axis, 3);
+    gms_ckpt_get_f64s(r, d->dir, 3);
+    gms_ckpt_get_f64s(r, d->dir_last, 3);
+    gms_ckpt_get_f64s(r, d->wdir, 3);
+    gms_ckpt_get_f64s(r, d->err, 3);
+    gms_ckpt_get_f64s(r, d->rerr, 3);
+    gms_ckpt_get_i32s(r, on, NJET);
+    gms_ckpt_get_f64s(r, d->until, NJET);
+    gms_ckpt_get_f64s(r, d->o_err, 3);
+    gms_ckpt_get_f64s(r, d->o_rerr, 3);
+    if (gms_ckpt_close_section(r)) return -1;
+    int ok = (i[0] == 0 || i[0] == 1) && (i[1] == 0 || i[1] == 1) && (i[2] == 0 || i[2] == 1) && i[4] >= 0 &&
+             i[4] <= NJET && i[5] >= GMS_DAP_FREE && i[5] <= GMS_DAP_TRACK;
+    for (int k = 18; k < 21; k++) ok = ok && (i[k] == 0 || i[k] == 1);
+    for (int k = 0; ok && k < DAP_NJS; k++) ok = js_unpack(dap_js(d, k), iv[k], dv[k]) == 0;
+    if (!ok) return gms_model_error(m, GMS_EINPUT, "checkpointed state out of range");
+    d->dbi = i[0], d->lmi = i[1], d->gain = i[2], d->started = i[3], d->njet = i[4], d->mode = i[5];
+    d->have_dir = i[6], d->dir_init = i[7], d->capture = i[8];
+    for (int k = 0; k < 3; k++) {
+        d->tcmd[k] = i[9 + k];
+        d->rcmd[k] = i[12 + k];
+        d->rcmd_prev[k] = i[15 + k];
+        d->pool_prev[k] = i[18 + k];
+    }
+    d->mass_used = f[0], d->t_dir = f[1], d->tleft = f[2], d->o_db = f[3], d->o_rl = f[4], d->o_mode = f[5];
+    d->o_jets = f[6];
+    for (int j = 0; j < NJET; j++) d->vern[j] = vern[j], d->on[j] = on[j] != 0;
+    return 0;
+}
+
 const gms_model_class gms_model_orbdap = {
     .keyword = "OrbDAP",
     .kind = GMS_MODEL_CTRL,
@@ -827,4 +936,6 @@ const gms_model_class gms_model_orbdap = {
     .outputs = dap_outputs,
     .command = dap_command,
     .params = orbdap_params,
+    .save = dap_save,
+    .restore = dap_restore,
 };

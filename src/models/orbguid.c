@@ -102,6 +102,7 @@
  * lateral, closing (estimated), dv, propellant, docked, contact_time,
  * contact_closing, contact_lateral (0 until contact). */
 #include "gms/models.h"
+#include "gms/ckpt.h"
 #include <math.h>
 #include <string.h>
 
@@ -1104,6 +1105,101 @@ static int guid_command(gms_model *m, const char *key, double value)
 /* the keys guid_command accepts (checked at load) */
 static const char *const orbguid_params[] = {"mode", "hold_range", "depart_range", NULL};
 
+/* ------------------------------------------------------------ checkpoint */
+/* Everything from the frames resolved at start down: the parameters (Set
+ * changes some), the filter, the guidance phase and its pulse queue, the
+ * docking mechanism and the outputs.  The names, locations and model links
+ * are configuration. */
+#define GUID_ND 66
+#define GUID_NI 17
+static void guid_scalars(guid *g, double **d, int **i)
+{
+    double *dd[GUID_ND] = {
+        &g->gdt, &g->acq_time, &g->acq_att, &g->acq_max, &g->tau_gs, &g->c_min, &g->c_max, &g->r_final,
+        &g->stop_range, &g->retreat_range, &g->depart_range, &g->depart_rate, &g->hold_tau, &g->lat_gain,
+        &g->lat_tau_min, &g->lat_tau_max, &g->db_min, &g->db_frac, &g->cap_cmin, &g->cap_cmax, &g->cap_lat,
+        &g->contact_radius, &g->f_acc, &g->f_thr, &g->f_rfrac, &g->f_rmin, &g->f_ang, &g->f_vfrac, &g->f_vmin,
+        &g->f_angr, &g->f_gate, &g->mu, &g->L, &g->t0, &g->reach, &g->T_dap, &g->acc[0][0], &g->acc[0][1],
+        &g->acc[1][0], &g->acc[1][1], &g->acc[2][0], &g->acc[2][1], &g->pulse_bias, &g->t_f, &g->t_meas,
+        &g->t_first_valid, &g->rho_goal, &g->t_phase, &g->t_next_g, &g->dv, &g->prop0, &g->prev_axial,
+        &g->c_time, &g->c_closing, &g->c_lateral, &g->o_range, &g->o_rrate, &g->o_phase, &g->o_lat,
+        &g->o_closing, &g->o_dv, &g->o_prop, &g->o_docked, &g->pdur[0], &g->pdur[1], &g->pdur[2]};
+    int *ii[GUID_NI] = {&g->has_offset, &g->kdap, &g->kguid, &g->have_est, &g->nupd, &g->nrej, &g->phase, &g->goal,
+                        &g->att_mode, &g->final_att, &g->nq, &g->iq, &g->fed_zero, &g->docked, &g->contact,
+                        &g->failed, &g->s_every};
+    memcpy(d, dd, sizeof dd);
+    memcpy(i, ii, sizeof ii);
+}
+
+/* the arrays, as (pointer, count) */
+#define GUID_NA 13
+static void guid_arrays(guid *g, double **p, size_t *n)
+{
+    double *pp[GUID_NA] = {g->M_QT, g->port_s, g->axis_s, g->offset, g->x, g->P, g->imp_f,
+                           g->e_l, g->ed_l, g->vdes, g->dvb, g->imp_prev, NULL};
+    size_t nn[GUID_NA] = {9, 3, 3, 3, 6, 36, 3, 3, 3, 3, 3, 3, 0};
+    memcpy(p, pp, sizeof pp);
+    memcpy(n, nn, sizeof nn);
+}
+
+static int guid_save(gms_model *m, gms_ckpt_writer *w)
+{
+    guid *g = G(m);
+    double *dp[GUID_ND], dv[GUID_ND], *ap[GUID_NA];
+    int *ip[GUID_NI];
+    int32_t iv[GUID_NI], qc[MAXQ][3], pcmd[3];
+    double qd[MAXQ];
+    size_t an[GUID_NA];
+    guid_scalars(g, dp, ip);
+    guid_arrays(g, ap, an);
+    for (int k = 0; k < GUID_ND; k++) dv[k] = *dp[k];
+    for (int k = 0; k < GUID_NI; k++) iv[k] = *ip[k];
+    for (int k = 0; k < MAXQ; k++) {
+        for (int a = 0; a < 3; a++) qc[k][a] = g->q[k].cmd[a];
+        qd[k] = g->q[k].dur;
+    }
+    for (int a = 0; a < 3; a++) pcmd[a] = g->pcmd[a];
+    gms_ckpt_begin(w, "OGUI", 1);
+    gms_ckpt_put_f64s(w, dv, GUID_ND);
+    gms_ckpt_put_i32s(w, iv, GUID_NI);
+    for (int k = 0; ap[k]; k++) gms_ckpt_put_f64s(w, ap[k], an[k]);
+    gms_ckpt_put_i32s(w, &qc[0][0], MAXQ * 3);
+    gms_ckpt_put_f64s(w, qd, MAXQ);
+    gms_ckpt_put_i32s(w, pcmd, 3);
+    return gms_ckpt_end(w);
+}
+
+static int guid_restore(gms_model *m, gms_ckpt_reader *r)
+{
+    guid *g = G(m);
+    double *dp[GUID_ND], dv[GUID_ND], *ap[GUID_NA];
+    int *ip[GUID_NI];
+    int32_t iv[GUID_NI], qc[MAXQ][3], pcmd[3];
+    double qd[MAXQ];
+    size_t an[GUID_NA];
+    guid_scalars(g, dp, ip);
+    guid_arrays(g, ap, an);
+    gms_ckpt_open_section(r, "OGUI", 1, NULL);
+    gms_ckpt_get_f64s(r, dv, GUID_ND);
+    gms_ckpt_get_i32s(r, iv, GUID_NI);
+    for (int k = 0; ap[k]; k++) gms_ckpt_get_f64s(r, ap[k], an[k]);
+    gms_ckpt_get_i32s(r, &qc[0][0], MAXQ * 3);
+    gms_ckpt_get_f64s(r, qd, MAXQ);
+    gms_ckpt_get_i32s(r, pcmd, 3);
+    if (gms_ckpt_close_section(r)) return -1;
+    /* nq, iq index the queue; kguid bounds it; s_every divides cycles */
+    if (iv[10] < 0 || iv[10] > MAXQ || iv[11] < 0 || iv[11] > iv[10] || iv[2] < 1 || iv[2] > MAXQ || iv[1] < 1 || iv[6] < 0 || iv[6] >= PH_COUNT || iv[16] < 1)
+        return gms_model_error(m, GMS_EINPUT, "checkpointed state out of range");
+    for (int k = 0; k < GUID_ND; k++) *dp[k] = dv[k];
+    for (int k = 0; k < GUID_NI; k++) *ip[k] = iv[k];
+    for (int k = 0; k < MAXQ; k++) {
+        for (int a = 0; a < 3; a++) g->q[k].cmd[a] = qc[k][a];
+        g->q[k].dur = qd[k];
+    }
+    for (int a = 0; a < 3; a++) g->pcmd[a] = pcmd[a];
+    return 0;
+}
+
 const gms_model_class gms_model_orbguid = {
     .keyword = "OrbGuid",
     .kind = GMS_MODEL_CTRL,
@@ -1118,4 +1214,6 @@ const gms_model_class gms_model_orbguid = {
     .outputs = guid_outputs,
     .command = guid_command,
     .params = orbguid_params,
+    .save = guid_save,
+    .restore = guid_restore,
 };

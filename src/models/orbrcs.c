@@ -42,6 +42,7 @@
  * Update cost: only jets with pending or current thrust are visited. */
 #include "gms/gms.h"
 #include "gms/models.h"
+#include "gms/ckpt.h"
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
@@ -480,6 +481,77 @@ static int rcs_outputs(gms_model *m, const char **names, const double **values, 
     return n;
 }
 
+/* ------------------------------------------------------------ checkpoint */
+/* The run state: pending thrust intervals and commands, the jets' body-axes
+ * forces and moments for the CG last used, accumulators and outputs (the
+ * jets and delays are configuration). */
+static int rcs_save(gms_model *m, gms_ckpt_writer *w)
+{
+    orbrcs *d = gms_model_data(m);
+    int32_t niv[NJET];
+    int64_t fires[NJET], printed[NJET];
+    double iv[NJET][NIV][2];
+    for (int j = 0; j < NJET; j++) {
+        niv[j] = d->niv[j];
+        fires[j] = d->fires[j];
+        printed[j] = d->fires_printed[j];
+        for (int i = 0; i < NIV; i++) iv[j][i][0] = d->iv[j][i].on, iv[j][i][1] = d->iv[j][i].off;
+    }
+    const double o[5] = {d->last_t, d->o_prop, d->o_jets, d->o_pri, d->o_ver};
+    gms_ckpt_begin(w, "ORCS", 1);
+    gms_ckpt_put_f64s(w, d->cg_used, 3);
+    gms_ckpt_put_f64s(w, &d->fb[0][0], NJET * 3);
+    gms_ckpt_put_f64s(w, &d->mb[0][0], NJET * 3);
+    gms_ckpt_put_f64s(w, d->cmd_end, NJET);
+    gms_ckpt_put_i32s(w, niv, NJET);
+    gms_ckpt_put_f64s(w, &iv[0][0][0], NJET * NIV * 2);
+    gms_ckpt_put_u64(w, d->active);
+    gms_ckpt_put_f64s(w, d->step_on, NJET);
+    gms_ckpt_put_f64s(w, d->on_total, NJET);
+    gms_ckpt_put_f64s(w, d->prop_jet, NJET);
+    gms_ckpt_put_i64s(w, fires, NJET);
+    gms_ckpt_put_i64s(w, printed, NJET);
+    gms_ckpt_put_f64s(w, d->imp, 3);
+    gms_ckpt_put_f64s(w, d->ang, 3);
+    gms_ckpt_put_f64s(w, o, 5);
+    return gms_ckpt_end(w);
+}
+
+static int rcs_restore(gms_model *m, gms_ckpt_reader *r)
+{
+    orbrcs *d = gms_model_data(m);
+    int32_t niv[NJET];
+    int64_t fires[NJET], printed[NJET];
+    double iv[NJET][NIV][2], o[5];
+    gms_ckpt_open_section(r, "ORCS", 1, NULL);
+    gms_ckpt_get_f64s(r, d->cg_used, 3);
+    gms_ckpt_get_f64s(r, &d->fb[0][0], NJET * 3);
+    gms_ckpt_get_f64s(r, &d->mb[0][0], NJET * 3);
+    gms_ckpt_get_f64s(r, d->cmd_end, NJET);
+    gms_ckpt_get_i32s(r, niv, NJET);
+    gms_ckpt_get_f64s(r, &iv[0][0][0], NJET * NIV * 2);
+    gms_ckpt_get_u64(r, &d->active);
+    gms_ckpt_get_f64s(r, d->step_on, NJET);
+    gms_ckpt_get_f64s(r, d->on_total, NJET);
+    gms_ckpt_get_f64s(r, d->prop_jet, NJET);
+    gms_ckpt_get_i64s(r, fires, NJET);
+    gms_ckpt_get_i64s(r, printed, NJET);
+    gms_ckpt_get_f64s(r, d->imp, 3);
+    gms_ckpt_get_f64s(r, d->ang, 3);
+    gms_ckpt_get_f64s(r, o, 5);
+    if (gms_ckpt_close_section(r)) return -1;
+    for (int j = 0; j < NJET; j++) {
+        if (niv[j] < 0 || niv[j] > NIV) return gms_model_error(m, GMS_EINPUT, "jet %d: %d pending intervals", j, niv[j]);
+        d->niv[j] = niv[j];
+        d->fires[j] = (long)fires[j];
+        d->fires_printed[j] = (long)printed[j];
+        for (int i = 0; i < NIV; i++) d->iv[j][i].on = iv[j][i][0], d->iv[j][i].off = iv[j][i][1];
+    }
+    if (NJET < 64 && (d->active >> NJET)) return gms_model_error(m, GMS_EINPUT, "active jets out of range");
+    d->last_t = o[0], d->o_prop = o[1], d->o_jets = o[2], d->o_pri = o[3], d->o_ver = o[4];
+    return 0;
+}
+
 const gms_model_class gms_model_orbrcs = {
     .keyword = "OrbRCS",
     .kind = GMS_MODEL_ENV,
@@ -492,4 +564,6 @@ const gms_model_class gms_model_orbrcs = {
     .update = rcs_update,
     .print = rcs_print,
     .outputs = rcs_outputs,
+    .save = rcs_save,
+    .restore = rcs_restore,
 };

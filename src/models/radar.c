@@ -38,6 +38,7 @@
  * section-8 radar sits 14 ft from the docking port, ~70 deg off the
  * boresight from the target at contact. */
 #include "gms/models.h"
+#include "gms/ckpt.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -345,6 +346,46 @@ int gms_radar_frame(gms_model *m)
 /* the keys radar_command accepts (checked at load) */
 static const char *const radar_params[] = {"noise", NULL};
 
+/* ------------------------------------------------------------ checkpoint */
+/* The run state: the per-run biases (drawn at start), the latest
+ * measurement and the sample count; the noise stream is the model's random
+ * stream, which the engine saves. */
+static int radar_save(gms_model *m, gms_ckpt_writer *w)
+{
+    radar *r = R(m);
+    const double f[] = {r->b_r0, r->b_r1, r->b_v0, r->b_v1, r->b_ang[0], r->b_ang[1], r->b_ang[2],
+                        r->meas.t, r->meas.range, r->meas.range_rate, r->meas.az, r->meas.el, r->meas.az_rate,
+                        r->meas.el_rate, r->valid_d, r->true_range};
+    gms_ckpt_begin(w, "RDAR", 1);
+    gms_ckpt_put_f64s(w, f, sizeof f / sizeof f[0]);
+    gms_ckpt_put_i32(w, r->meas.valid);
+    gms_ckpt_put_i32(w, r->have);
+    gms_ckpt_put_i64(w, r->samples);
+    return gms_ckpt_end(w);
+}
+
+static int radar_restore(gms_model *m, gms_ckpt_reader *rd)
+{
+    radar *r = R(m);
+    double f[16];
+    int32_t valid = 0, have = 0;
+    int64_t samples = 0;
+    gms_ckpt_open_section(rd, "RDAR", 1, NULL);
+    gms_ckpt_get_f64s(rd, f, 16);
+    gms_ckpt_get_i32(rd, &valid);
+    gms_ckpt_get_i32(rd, &have);
+    gms_ckpt_get_i64(rd, &samples);
+    if (gms_ckpt_close_section(rd)) return -1;
+    r->b_r0 = f[0], r->b_r1 = f[1], r->b_v0 = f[2], r->b_v1 = f[3];
+    for (int i = 0; i < 3; i++) r->b_ang[i] = f[4 + i];
+    r->meas.t = f[7], r->meas.range = f[8], r->meas.range_rate = f[9], r->meas.az = f[10], r->meas.el = f[11];
+    r->meas.az_rate = f[12], r->meas.el_rate = f[13], r->valid_d = f[14], r->true_range = f[15];
+    r->meas.valid = valid != 0;
+    r->have = have != 0;
+    r->samples = (long)samples;
+    return 0;
+}
+
 const gms_model_class gms_model_radar = {
     .keyword = "Radar",
     .kind = GMS_MODEL_SENSOR,
@@ -360,4 +401,6 @@ const gms_model_class gms_model_radar = {
     .command = radar_command,
     .params = radar_params,
     .frame = gms_radar_frame,
+    .save = radar_save,
+    .restore = radar_restore,
 };

@@ -11,6 +11,7 @@
  *
  * It is also the worked example of docs/models.md. */
 #include "gms/models.h"
+#include "gms/ckpt.h"
 #include "gms/scan.h"
 #include <math.h>
 #include <stdio.h>
@@ -152,6 +153,33 @@ static int th_command(gms_model *m, const char *key, double value)
 /* the keys th_command accepts (checked at load) */
 static const char *const thruster_params[] = {"on", NULL};
 
+/* ------------------------------------------------------------ checkpoint */
+/* The run state: on or off (Set), the impulse so far, the "on" output. */
+static int th_save(gms_model *m, gms_ckpt_writer *w)
+{
+    thruster *t = gms_model_data(m);
+    gms_ckpt_begin(w, "THRU", 1);
+    gms_ckpt_put_i32(w, t->on);
+    gms_ckpt_put_f64(w, t->scale);
+    gms_ckpt_put_f64(w, t->impulse);
+    gms_ckpt_put_f64(w, t->on_value);
+    return gms_ckpt_end(w);
+}
+
+static int th_restore(gms_model *m, gms_ckpt_reader *r)
+{
+    thruster *t = gms_model_data(m);
+    int32_t on = 0;
+    gms_ckpt_open_section(r, "THRU", 1, NULL);
+    gms_ckpt_get_i32(r, &on);
+    gms_ckpt_get_f64(r, &t->scale);
+    gms_ckpt_get_f64(r, &t->impulse);
+    gms_ckpt_get_f64(r, &t->on_value);
+    if (gms_ckpt_close_section(r)) return -1;
+    t->on = on != 0;
+    return 0;
+}
+
 const gms_model_class gms_model_thruster = {
     .keyword = "Thruster",
     .kind = GMS_MODEL_ENV,
@@ -165,4 +193,6 @@ const gms_model_class gms_model_thruster = {
     .outputs = th_outputs,
     .command = th_command,
     .params = thruster_params,
+    .save = th_save,
+    .restore = th_restore,
 };
