@@ -171,16 +171,16 @@ int gms_integ_advance_(gms_sim *sim, const gms_prop *p, double t, double h, doub
                     gms_v3_add(e2, aprev, eT[0]);
                     gms_v3_scale(e2, e2, 0.5);
                     MT->position(h, T0 + GMS_T_R, TR(sim, 1, p->tslot) + GMS_T_R, hT, NULL, e2, yT);
-                    MT->stage(s, 3, h, T0 + GMS_T_V, vk, yT + 3, hT);
-                    gms_v3_axpy(yT + 3, yT + 3, h, eT[0]);
+                    MT->stage(s, 3, h, T0 + GMS_T_V, vk, yT + GMS_T_V, hT);
+                    gms_v3_axpy(yT + GMS_T_V, yT + GMS_T_V, h, eT[0]);
                 } else {
                     MT->stage(s, 6, h, T0, kT, yT, NULL);
                 }
             }
             if (R0) {
                 MQ->stage(s, 4, h, R0 + GMS_R_Q, kq, yR, hq);
-                MW->stage(s, 3, h, R0 + GMS_R_W, kw, yR + 4, hw);
-                if (wc && s == 3) gms_v3_axpy(yR + 4, yR + 4, h, eW[0]);
+                MW->stage(s, 3, h, R0 + GMS_R_W, kw, yR + GMS_R_W, hw);
+                if (wc && s == 3) gms_v3_axpy(yR + GMS_R_W, yR + GMS_R_W, h, eW[0]);
                 gms_q_normalize(yR, yR);
             }
         }
