@@ -9,7 +9,8 @@
  * docking contact and the docked stack (section 8, undock.sim), right
  * after method switches, a detach by event.  A restart checkpoints again
  * and its checkpoint is the straight run's, byte for byte (chained).
- * Restarts against another scenario, another -D or other sample intervals,
+ * Model state changed by Set events carries over.  The radar's noise,
+ * drawn from its seeded stream, continues exactly.  Restarts against another scenario, another -D or other sample intervals,
  * and from truncated, corrupted or foreign files, are refused with exit 1;
  * a model class with state but no save/restore refuses checkpointing. */
 #include "t.h"
@@ -287,6 +288,16 @@ static void rendezvous(void)
     }
     free(ev.p);
     T_NEAR(tc, 5030.48, 0.05);
+    /* the radar's noise is on: its seeded stream is in outputs.csv, so
+     * the restarts below show it continues exactly */
+    rc = gms("run '%s' --quiet --out noisy --duration 300", file);
+    T_CHECK(rc == 0, "exit %d", rc);
+    rc = gms("run '%s' --quiet --out perfect --duration 300 -D RadarNoise=0", file);
+    T_CHECK(rc == 0, "exit %d", rc);
+    buf a = slurp2(dir, "noisy/outputs.csv"), b = slurp2(dir, "perfect/outputs.csv");
+    T_CHECK(a.p && b.p && (a.n != b.n || memcmp(a.p, b.p, a.n)), "the radar noise changes nothing");
+    free(a.p);
+    free(b.p);
     double times[] = {0,                      /* before the first cycle */
                       0.04, 0.08, 0.12, 0.16, /* the first Cowell steps (rotation) */
                       2.0,                    /* radar and guidance running */
@@ -296,6 +307,50 @@ static void rendezvous(void)
     /* a firing row at t is the cycle that ends at t: the jets are on in
      * the cycles around it, so these checkpoints are taken mid-firing */
     example("rendezvous", 0.04, times, (int)(sizeof times / sizeof times[0]), "");
+}
+
+/* Run-time commands change model state the scenario does not hold: the
+ * radar's noise scale, the DAP's gains and deadband, the guidance's ranges
+ * (Set events); restarts after them continue with the values set. */
+static void commands(void)
+{
+    char file[1024], p[1024];
+    snprintf(file, sizeof file, "%s/examples/rendezvous.sim", root);
+    buf s = slurp(file);
+    T_CHECK(s.p != NULL, "read %s", file);
+    if (!s.p) return;
+    static const char more[] = "After 100 Set \"Shuttle Radar\" noise 4\n"
+                               "After 110 Set \"Shuttle DAP\" DAP_gain 1\n"
+                               "After 120 Set \"Shuttle DAP\" DAP_dband 1\n"
+                               "After 130 Set \"Shuttle Guidance\" depart_range 400\n"
+                               "After 140 Set \"Shuttle DAP\" mode 1\n";
+    snprintf(p, sizeof p, "%s/commands.sim", dir);
+    FILE *f = fopen(p, "wb");
+    if (f) {
+        fwrite(s.p, 1, s.n, f);
+        fputs(more, f);
+        fclose(f);
+    }
+    free(s.p);
+    double t[] = {105, 150, 300};
+    int rc = gms("run commands.sim --quiet --out plain --duration 400");
+    T_CHECK(rc == 0, "exit %d", rc);
+    rc = gms("run commands.sim --quiet --out straight --duration 400 --checkpoint-at 105 --checkpoint-at 150 "
+             "--checkpoint-at 300");
+    T_CHECK(rc == 0, "exit %d", rc);
+    same_files("plain", "straight", "commands");
+    buf ev = slurp2(dir, "straight/events.log");
+    T_CHECK(contains(ev.p, "noise = 4") && contains(ev.p, "DAP_gain = 1") && contains(ev.p, "depart_range = 400"),
+            "the Set events did not run:\n%s", ev.p ? ev.p : "");
+    free(ev.p);
+    for (int i = 0; i < 3; i++) {
+        char ck[128], what[128];
+        snprintf(ck, sizeof ck, "straight/checkpoint-%" PRId64 ".gmsck", step_of(t[i], 0.04));
+        snprintf(what, sizeof what, "restart after Set commands at %g s", t[i]);
+        rc = gms("run commands.sim --quiet --out restarted --duration 400 --restart %s", ck);
+        T_CHECK(rc == 0, "%s: exit %d", what, rc);
+        same_from("straight", ck, "restarted", what);
+    }
 }
 
 static void two_body(void)
@@ -586,6 +641,7 @@ int main(void)
     T_RUN(resave_identical);
     T_RUN(refusals);
     T_RUN(chained);
+    T_RUN(commands);
     T_RUN(two_body);
     T_RUN(tumbling);
     T_RUN(method_switch);

@@ -347,15 +347,15 @@ int gms_radar_frame(gms_model *m)
 static const char *const radar_params[] = {"noise", NULL};
 
 /* ------------------------------------------------------------ checkpoint */
-/* The run state: the per-run biases (drawn at start), the latest
- * measurement and the sample count; the noise stream is the model's random
- * stream, which the engine saves. */
+/* The run state: the noise scale (Set changes it), the per-run biases
+ * (drawn at start), the latest measurement and the sample count; the noise
+ * stream is the model's random stream, which the engine saves. */
 static int radar_save(gms_model *m, gms_ckpt_writer *w)
 {
     radar *r = R(m);
     const double f[] = {r->b_r0, r->b_r1, r->b_v0, r->b_v1, r->b_ang[0], r->b_ang[1], r->b_ang[2],
                         r->meas.t, r->meas.range, r->meas.range_rate, r->meas.az, r->meas.el, r->meas.az_rate,
-                        r->meas.el_rate, r->valid_d, r->true_range};
+                        r->meas.el_rate, r->valid_d, r->true_range, r->scale};
     gms_ckpt_begin(w, "RDAR", 1);
     gms_ckpt_put_f64s(w, f, sizeof f / sizeof f[0]);
     gms_ckpt_put_i32(w, r->meas.valid);
@@ -367,11 +367,11 @@ static int radar_save(gms_model *m, gms_ckpt_writer *w)
 static int radar_restore(gms_model *m, gms_ckpt_reader *rd)
 {
     radar *r = R(m);
-    double f[16];
+    double f[17];
     int32_t valid = 0, have = 0;
     int64_t samples = 0;
     gms_ckpt_open_section(rd, "RDAR", 1, NULL);
-    gms_ckpt_get_f64s(rd, f, 16);
+    gms_ckpt_get_f64s(rd, f, 17);
     gms_ckpt_get_i32(rd, &valid);
     gms_ckpt_get_i32(rd, &have);
     gms_ckpt_get_i64(rd, &samples);
@@ -380,6 +380,8 @@ static int radar_restore(gms_model *m, gms_ckpt_reader *rd)
     for (int i = 0; i < 3; i++) r->b_ang[i] = f[4 + i];
     r->meas.t = f[7], r->meas.range = f[8], r->meas.range_rate = f[9], r->meas.az = f[10], r->meas.el = f[11];
     r->meas.az_rate = f[12], r->meas.el_rate = f[13], r->valid_d = f[14], r->true_range = f[15];
+    if (!(f[16] >= 0)) return gms_model_error(m, GMS_EINPUT, "noise scale %g out of range", f[16]);
+    r->scale = f[16];
     r->meas.valid = valid != 0;
     r->have = have != 0;
     r->samples = (long)samples;
