@@ -30,8 +30,9 @@ typedef struct gms_run_opts {
     /* Checkpoints (gms/ckpt.h, gms/checkpoint.h): the whole state, written
      * after the cycles ckpt_at[0..nckpt_at) (cycle counts from TimeIC, any
      * order, repeats allowed) and after every cycle that is a multiple of
-     * ckpt_every after TimeIC (0: none), once that cycle's samples and print block are
-     * written, to ckpt_dir/checkpoint-STEP.gmsck (ckpt_dir NULL: outdir).
+     * ckpt_every after TimeIC (0: none; cycle 0 is not one), once that
+     * cycle's samples and print block are written and the outputs flushed,
+     * to ckpt_dir/checkpoint-STEP.gmsck (ckpt_dir NULL: outdir).
      * A cycle outside the run (before its first or after its last, or at
      * the restart cycle itself) is refused before anything is written.
      * Each file records config_hash (GMS_HASH_SIZE bytes, NULL: zeros) and
