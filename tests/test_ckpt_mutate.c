@@ -4,8 +4,8 @@
  * right again, so the reader passes them on), are restored into a freshly
  * loaded simulation, which then runs a few cycles.  Either the restore
  * refuses with a message, or the run goes on; under ASan and UBSan nothing
- * may read or write out of bounds, loop or crash.  Deterministic (a fixed
- * seed), so a failure reproduces. */
+ * may read or write out of bounds, allocate without bound, loop or crash.
+ * Deterministic (a fixed seed), so a failure reproduces. */
 #include "t.h"
 #include "gms/checkpoint.h"
 #include "gms/ckpt.h"
@@ -29,6 +29,9 @@ static const char SCENARIO[] =
     "After 2 Attach \"B\" To \"A\"\nAfter 6 Detach \"B\"\nAfter 4 Switch \"C\" Tstate \"RK4\"\n"
     "When \"B\".x > 7000010 Print \"moved\"\n";
 
+/* the scenario mutated: the small one above, or a file (section 8) */
+static const char *g_file;
+
 static gms_scenario *load(void)
 {
     gms_scenario *sc = gms_scenario_new();
@@ -36,7 +39,7 @@ static gms_scenario *load(void)
         gms_scenario_free(sc);
         return NULL;
     }
-    if (gms_scenario_load_string(sc, "mutate.sim", SCENARIO, sizeof SCENARIO - 1)) {
+    if (g_file ? gms_scenario_load(sc, g_file) : gms_scenario_load_string(sc, "mutate.sim", SCENARIO, sizeof SCENARIO - 1)) {
         gms_diags_render(gms_scenario_diags(sc), stderr);
         gms_scenario_free(sc);
         return NULL;
@@ -59,7 +62,9 @@ static uint8_t *checkpoint(int n, size_t *size, uint8_t hash[GMS_HASH_SIZE])
     T_CHECK(sc != NULL, "load");
     if (!sc) return NULL;
     gms_sim *sim = gms_scenario_sim(sc);
-    for (int i = 0; i < n; i++) T_CHECK(gms_sim_step(sim) == 0, "step %d: %s", i, gms_sim_error(sim));
+    int rc = 0;
+    for (int i = 0; i < n && !rc; i++) rc = gms_sim_step(sim);
+    T_CHECK(rc == 0, "stepping to %d: %s", n, gms_sim_error(sim));
     gms_scenario_config_hash(sc, hash);
     gms_ckpt_writer *w = gms_ckpt_writer_new();
     memcpy(gms_ckpt_writer_header(w)->config_hash, hash, GMS_HASH_SIZE);
@@ -80,12 +85,14 @@ static void reseal(uint8_t *f, size_t n) { gms_hash_bytes(f, n - GMS_HASH_SIZE, 
 static const int64_t interesting[] = {-1, -2, -3, 0, 1, 2, 7, 8, 9, 63, 64, 100, 1000, 1 << 20, INT32_MAX, INT32_MIN,
                                       INT64_MAX, INT64_MIN};
 
-static void mutated_restores(void)
+static void mutate(const int *at, size_t nat, int iters0)
 {
-    static const int at[] = {0, 3, 5, 9, 13, 30};
-    uint64_t seed = 0x67d5;
+    /* GMS_MUTATE_SEED, GMS_MUTATE_ITERS: a longer soak by hand */
+    const char *es = getenv("GMS_MUTATE_SEED"), *ei = getenv("GMS_MUTATE_ITERS");
+    uint64_t seed = es ? strtoull(es, NULL, 0) : 0x67d5;
+    int iters = ei ? atoi(ei) : iters0;
     int refused = 0, ran = 0;
-    for (size_t a = 0; a < sizeof at / sizeof at[0]; a++) {
+    for (size_t a = 0; a < nat; a++) {
         size_t n = 0;
         uint8_t hash[GMS_HASH_SIZE];
         uint8_t *orig = checkpoint(at[a], &n, hash);
@@ -98,7 +105,7 @@ static void mutated_restores(void)
         gms_ckpt_reader_free(r);
         gms_scenario_free(sc);
         uint8_t *f = malloc(n);
-        for (int it = 0; f && it < 600; it++) {
+        for (int it = 0; f && it < iters; it++) {
             memcpy(f, orig, n);
             int k = 1 + (int)(rnd(&seed) % 3);
             for (int j = 0; j < k; j++) {
@@ -132,11 +139,36 @@ static void mutated_restores(void)
     }
     /* both outcomes occur: the mutations reach the checks and the values */
     T_CHECK(refused > 50 && ran > 50, "refused %d, ran %d", refused, ran);
-    fprintf(stderr, "mutated restores: %d refused, %d ran\n", refused, ran);
+    fprintf(stderr, "mutated restores of %s: %d refused, %d ran\n", g_file ? g_file : "the small scenario", refused,
+            ran);
+}
+
+static void mutated_restores(void)
+{
+    static const int at[] = {0, 3, 5, 9, 13, 30};
+    g_file = NULL;
+    mutate(at, sizeof at / sizeof at[0], 600);
+}
+
+/* section 8: the models' sections (OrbRCS, OrbDAP, OrbGuid, Radar) */
+static void mutated_section8(void)
+{
+    static char path[1024];
+    const char *root = getenv("GMS_ROOT");
+    if (!root) {
+        fprintf(stderr, "test_ckpt_mutate: SKIPPED section 8 (GMS_ROOT not set)\n");
+        return;
+    }
+    snprintf(path, sizeof path, "%s/examples/rendezvous.sim", root);
+    g_file = path;
+    static const int at[] = {4100, 125765};
+    mutate(at, 2, 150);
+    g_file = NULL;
 }
 
 int main(void)
 {
     T_RUN(mutated_restores);
+    T_RUN(mutated_section8);
     T_END();
 }

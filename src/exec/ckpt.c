@@ -185,7 +185,7 @@ int gms_sim_save(gms_sim *sim, gms_ckpt_writer *w)
      * extrapolation caches are left out: a restore clears them. */
     gms_ckpt_begin(w, "XFRM", 1);
     gms_ckpt_put_u64(w, fr->clock);
-    gms_ckpt_put_i64(w, fr->nxf);
+    gms_ckpt_put_u64(w, (uint64_t)fr->nxf);
     for (int x = 0; x < fr->nxf; x++) {
         const gms_xform_cfg *c = &fr->xc[x];
         const gms_xform_st *s = &fr->xs[x];
@@ -220,7 +220,7 @@ int gms_sim_save(gms_sim *sim, gms_ckpt_writer *w)
 
     gms_ckpt_begin(w, "COMP", 1);
     gms_ckpt_put_i32(w, bd->comp_free);
-    gms_ckpt_put_i64(w, bd->ncomp);
+    gms_ckpt_put_u64(w, (uint64_t)bd->ncomp);
     for (int c = 0; c < bd->ncomp; c++) {
         const gms_comp *r = &bd->comp[c];
         int32_t iv[COMP_NI];
@@ -309,7 +309,8 @@ int gms_sim_save(gms_sim *sim, gms_ckpt_writer *w)
 typedef struct rd {
     gms_sim *sim;
     gms_ckpt_reader *r;
-    int bad;   /* refused; the message is in sim->err */
+    int bad;        /* refused; the message is in sim->err */
+    int64_t step;   /* the checkpoint's cycle */
 } rd;
 
 #if defined(__GNUC__)
@@ -387,10 +388,12 @@ static void restore_xforms(rd *d)
     gms_frames *fr = sim->fr;
     const int nf = fr->frame_names.n;
     uint64_t clock = 0;
-    int64_t n = 0;
+    size_t nn = 0;
     gms_ckpt_open_section(r, "XFRM", 1, NULL);
     gms_ckpt_get_u64(r, &clock);
-    gms_ckpt_get_i64(r, &n);
+    /* a count the section's bytes can hold (the reader checks) */
+    gms_ckpt_get_count(r, 0x3fffffff, &nn);
+    const int64_t n = (int64_t)nn;
     if (ok(d) && !in(n, fr->nxf, (int64_t)fr->nxf + 4 * (int64_t)nf * nf + 4))
         refuse(d, "it holds %lld transforms, this configuration %d", (long long)n, fr->nxf);
     for (int x = 0; x < n && ok(d); x++) {
@@ -453,6 +456,8 @@ static void restore_bodies(rd *d)
         if (!ok(d)) break;
         if (!in(iv[4], 0, M) || !in(iv[5], 0, M) || !in(iv[6], 0, M))
             refuse(d, "body %d: an unknown integration method", b);
+        else if (!in(br->hist_base, -GMS_RING, d->step))   /* a backward start reaches before TimeIC */
+            refuse(d, "body %d: its history starts at cycle %lld", b, (long long)br->hist_base);
         else if (!in(iv[7], -1, bd->nstack - 1))
             refuse(d, "body %d: docked stack %d out of range", b, iv[7]);
         body_unpack(br, iv, dv);
@@ -469,10 +474,13 @@ static void restore_comps(rd *d)
     gms_bodies *bd = sim->bd;
     const int nb = sim->nbody, nx = sim->fr->nxf, nf = sim->fr->frame_names.n;
     int32_t cfree = -1;
-    int64_t n = 0;
+    size_t nn = 0;
     gms_ckpt_open_section(r, "COMP", 1, NULL);
     gms_ckpt_get_i32(r, &cfree);
-    gms_ckpt_get_i64(r, &n);
+    /* a count the section's bytes can hold: growing the array for it is
+     * bounded by the file's size */
+    gms_ckpt_get_count(r, 0x3fffffff, &nn);
+    const int64_t n = (int64_t)nn;
     if (ok(d) && !in(n, bd->ncomp, 0x7fffffff / 2))
         refuse(d, "it holds %lld components, this configuration %d", (long long)n, bd->ncomp);
     if (ok(d) && n > bd->ncomp) {
@@ -563,6 +571,7 @@ static void restore_stacks(rd *d)
         stack_unpack(cp, iv, dv);
         if (!cp->in_use) continue;
         int good = in(cp->n, 1, GMS_COMPOSITE_MEMBERS) && in(cp->lead, 0, nb - 1) && in(cp->carrier, -1, nb - 1) &&
+                   in(cp->hist_base, -GMS_RING, d->step) &&
                    cp->tslot == sim->st->ntslot + c && (cp->rslot == -1 || cp->rslot == sim->st->nrslot + c) &&
                    in(cp->tmethod, 0, M) && in(cp->wmethod, 0, M) && in(cp->qmethod, 0, M);
         for (int k = 0; good && k < cp->n; k++)
@@ -661,7 +670,7 @@ int gms_sim_restore(gms_sim *sim, gms_ckpt_reader *r)
 {
     if (!sim->linked) return gms_err_(sim, GMS_EINPUT, "a restore needs a linked simulation");
     if (sim->step != 0) return gms_err_(sim, GMS_EINPUT, "a restore needs a simulation that has not run");
-    rd d = {sim, r, 0};
+    rd d = {sim, r, 0, 0};
     int64_t step = 0;
     int32_t i32 = 0;
     gms_ckpt_open_section(r, SIM_TAG, SIM_VERSION, NULL);
@@ -674,7 +683,9 @@ int gms_sim_restore(gms_sim *sim, gms_ckpt_reader *r)
     }
     gms_ckpt_get_i64(r, &step);
     gms_ckpt_get_i32(r, &i32);
-    if (ok(&d) && step < 0) refuse(&d, "a negative cycle count %lld", (long long)step);
+    /* within the 2^53 cycles a run can count */
+    if (ok(&d) && !in(step, 0, (int64_t)1 << 53)) refuse(&d, "a cycle count of %lld", (long long)step);
+    d.step = step;
     sim->stop_requested = i32 != 0;
     if (ok(&d)) restore_xforms(&d);
     if (ok(&d)) restore_bodies(&d);
