@@ -359,6 +359,14 @@ static void two_body(void)
     example("two_body_si", 1.0, t, 6, "");
 }
 
+/* a force on a Cowell translation: its acceleration over the last step is
+ * state of its own (applied impulse-exact, outside the multistep history) */
+static void thrust_arc(void)
+{
+    double t[] = {3, 600, 601, 604, 1200, 2400, 2402, 5000};
+    example("thrust_arc", 1.0, t, 8, "");
+}
+
 static void tumbling(void)
 {
     double t[] = {0.01, 0.05, 33.33, 119.99};
@@ -644,6 +652,7 @@ int main(void)
     T_RUN(commands);
     T_RUN(two_body);
     T_RUN(tumbling);
+    T_RUN(thrust_arc);
     T_RUN(method_switch);
     T_RUN(undock);
     T_RUN(constellation);

@@ -18,6 +18,6 @@ run() {   # name, then arguments of gms run
   done
 }
 run builtin
-for ex in constellation method_switch tumbling two_body_si undock; do
+for ex in constellation method_switch tumbling two_body_si undock thrust_arc; do
   run "$ex" "$root/examples/$ex.sim"
 done

@@ -21,6 +21,7 @@ enum { STCK_NI = 2 + 2 * GMS_COMPOSITE_MEMBERS + 8, STCK_ND = 7 * GMS_COMPOSITE_
 
 static size_t tring_len(const gms_sim *s) { return (size_t)s->st->tslot_cap * (GMS_TS + 1); }
 static size_t rring_len(const gms_sim *s) { return (size_t)s->st->rslot_cap * (GMS_RS + 2); }
+static size_t aext_len(const gms_sim *s) { return (size_t)s->st->tslot_cap * 3; }
 
 /* ------------------------------------------------------------ records */
 static void body_pack(const gms_body_st *b, int32_t *i, double *d)
@@ -246,11 +247,14 @@ int gms_sim_save(gms_sim *sim, gms_ckpt_writer *w)
 
     /* integ: the rings in logical order (entry 0 current), each with its
      * producer tags */
-    gms_ckpt_begin(w, "RING", 1);
+    /* version 2: the external acceleration of the last step (it does not
+     * rotate with the ring; multistep methods apply it impulse-exact) */
+    gms_ckpt_begin(w, "RING", 2);
     for (int k = 0; k < GMS_RING; k++) {
         gms_ckpt_put_f64s(w, st->tring[k], tring_len(sim));
         gms_ckpt_put_f64s(w, st->rring[k], rring_len(sim));
     }
+    gms_ckpt_put_f64s(w, st->aext, aext_len(sim));
     gms_ckpt_end(w);
 
     /* exec: the scheduler as it stands.  Its grouping follows from the
@@ -692,12 +696,15 @@ int gms_sim_restore(gms_sim *sim, gms_ckpt_reader *r)
     if (ok(&d)) restore_comps(&d);
     if (ok(&d)) restore_stacks(&d);
     if (ok(&d)) {
-        gms_ckpt_open_section(r, "RING", 1, NULL);
-        for (int k = 0; k < GMS_RING; k++) {
+        uint32_t ver = 0;
+        gms_ckpt_open_section(r, "RING", 2, &ver);
+        if (ok(&d) && ver < 2) refuse(&d, "the state rings were written by an older gms (no external accelerations)");
+        for (int k = 0; ok(&d) && k < GMS_RING; k++) {
             gms_ckpt_get_f64s(r, sim->st->tring[k], tring_len(sim));
             gms_ckpt_get_f64s(r, sim->st->rring[k], rring_len(sim));
         }
-        gms_ckpt_close_section(r);
+        if (ok(&d)) gms_ckpt_get_f64s(r, sim->st->aext, aext_len(sim));
+        if (ok(&d)) gms_ckpt_close_section(r);
     }
     if (ok(&d)) restore_sched(&d);
     if (ok(&d)) {
