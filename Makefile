@@ -149,27 +149,35 @@ $(BUILD)/bench/bench: $(BUILD)/bench/bench.o $(LIB)
 fuzz:
 	$(MAKE) BUILD=build-fuzz CC=$(CLANG) \
 	  OPT="-O1 -g -fsanitize=fuzzer-no-link $(SANITIZE)" \
-	  build-fuzz/fuzz/fuzz_init build-fuzz/fuzz/fuzz_ckpt
+	  build-fuzz/fuzz/fuzz_init build-fuzz/fuzz/fuzz_ckpt build-fuzz/fuzz/fuzz_restart
 
 # CI: replay the seed corpora and the regression inputs, then fuzz briefly;
-# FUZZ_SECONDS is shared: a quarter (at least 1 s) goes to the checkpoint reader
+# FUZZ_SECONDS is shared: a quarter each (at least 1 s) to the checkpoint
+# reader and to the restore path, the rest to the initialization processor
 FUZZ_SECONDS ?= 60
-FUZZ_CKPT_SECONDS = $(shell s=$(FUZZ_SECONDS); echo $$(( s / 4 > 0 ? s / 4 : 1 )))
-FUZZ_INIT_SECONDS = $(shell s=$(FUZZ_SECONDS); echo $$(( s - s / 4 > 0 ? s - s / 4 : 1 )))
+FUZZ_Q_SECONDS = $(shell s=$(FUZZ_SECONDS); echo $$(( s / 4 > 0 ? s / 4 : 1 )))
+FUZZ_INIT_SECONDS = $(shell s=$(FUZZ_SECONDS); echo $$(( s - 2 * (s / 4) > 0 ? s - 2 * (s / 4) : 1 )))
+# fuzz one target: name, seconds, seed corpus; new inputs go to build-fuzz/
+define fuzz_run
+	@mkdir -p build-fuzz/$(1)_corpus
+	@./build-fuzz/fuzz/$(1) -max_total_time=$(2) -max_len=8192 -rss_limit_mb=2048 \
+	  -timeout=10 -print_final_stats=1 -artifact_prefix=build-fuzz/$(1)- build-fuzz/$(1)_corpus $(3) \
+	  >build-fuzz/$(1).log 2>&1; rc=$$?; grep -E '^(Done|stat::)|ERROR|SUMMARY' build-fuzz/$(1).log; \
+	  if [ $$rc -ne 0 ]; then tail -n 60 build-fuzz/$(1).log; fi; exit $$rc
+endef
 fuzz-ci: fuzz
-	@mkdir -p build-fuzz/corpus build-fuzz/ckpt_corpus
 	./build-fuzz/fuzz/fuzz_init -runs=0 fuzz/corpus fuzz/regress
-	@./build-fuzz/fuzz/fuzz_init -max_total_time=$(FUZZ_INIT_SECONDS) -max_len=8192 -rss_limit_mb=2048 \
-	  -timeout=10 -print_final_stats=1 -artifact_prefix=build-fuzz/ build-fuzz/corpus fuzz/corpus \
-	  >build-fuzz/fuzz.log 2>&1; rc=$$?; grep -E '^(Done|stat::)|ERROR|SUMMARY' build-fuzz/fuzz.log; \
-	  if [ $$rc -ne 0 ]; then tail -n 60 build-fuzz/fuzz.log; fi; exit $$rc
+	$(call fuzz_run,fuzz_init,$(FUZZ_INIT_SECONDS),fuzz/corpus)
 	./build-fuzz/fuzz/fuzz_ckpt -runs=0 fuzz/ckpt_corpus
-	@./build-fuzz/fuzz/fuzz_ckpt -max_total_time=$(FUZZ_CKPT_SECONDS) -max_len=8192 -rss_limit_mb=2048 \
-	  -timeout=10 -print_final_stats=1 -artifact_prefix=build-fuzz/ckpt- build-fuzz/ckpt_corpus fuzz/ckpt_corpus \
-	  >build-fuzz/fuzz_ckpt.log 2>&1; rc=$$?; grep -E '^(Done|stat::)|ERROR|SUMMARY' build-fuzz/fuzz_ckpt.log; \
-	  if [ $$rc -ne 0 ]; then tail -n 60 build-fuzz/fuzz_ckpt.log; fi; exit $$rc
+	$(call fuzz_run,fuzz_ckpt,$(FUZZ_Q_SECONDS),fuzz/ckpt_corpus)
+	./build-fuzz/fuzz/fuzz_restart -runs=0 fuzz/restart_corpus
+	$(call fuzz_run,fuzz_restart,$(FUZZ_Q_SECONDS),fuzz/restart_corpus)
 
 $(BUILD)/fuzz/fuzz_init: $(BUILD)/fuzz/fuzz_init.o $(ILIB)
+	@echo "  LD  $@"
+	@$(CC) $(ALLCFLAGS) -fsanitize=fuzzer,address,undefined -o $@ $^ $(LDLIBS)
+
+$(BUILD)/fuzz/fuzz_restart: $(BUILD)/fuzz/fuzz_restart.o $(ILIB)
 	@echo "  LD  $@"
 	@$(CC) $(ALLCFLAGS) -fsanitize=fuzzer,address,undefined -o $@ $^ $(LDLIBS)
 
