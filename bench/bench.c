@@ -23,7 +23,7 @@
 #include "gms/init.h"
 #include "gms/models.h"
 #include "gms/run.h"
-#include "exec/exec.h"   /* sizes for the memory-per-body breakdown only */
+#include "integ/integ.h" /* sizes for the memory-per-body breakdown only (body/body.h, rings, runs) */
 #include <dirent.h>
 #include <math.h>
 #include <stdarg.h>

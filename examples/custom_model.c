@@ -7,9 +7,17 @@
  * uses the keyword from a string, steps it with gms_sim_step and checks the
  * separation against the damped oscillator's closed form.
  *
+ * Spring has run state (its tension output), so it declares save and
+ * restore: without them gms_sim_save refuses the simulation.  The program
+ * checkpoints its simulation halfway (gms_sim_save into a gms_ckpt_writer),
+ * restores that into a second simulation loaded from the same scenario
+ * (gms_sim_restore), steps both to the end and checks that they agree bit
+ * for bit.
+ *
  *   cc -Iinclude examples/custom_model.c build/libgms.a -lm -lpthread
  *
  * Exit status 0 when the result matches, 1 otherwise. */
+#include "gms/checkpoint.h"
 #include "gms/gms.h"
 #include "gms/init.h"
 #include "gms/models.h"
@@ -100,6 +108,34 @@ static int spring_outputs(gms_model *m, const char **names, const double **value
     return 1;
 }
 
+/* Checkpoint: the run state only (the tension output, which update sets
+ * and a restarted run must report before its first update).  Bodies,
+ * names, k and c are configuration, rebuilt from the scenario; the force
+ * components' values are the engine's and saved with the bodies.  The
+ * section has its own tag and version, so a later Spring with more state
+ * can still read this one. */
+static int spring_save(gms_model *m, gms_ckpt_writer *w)
+{
+    spring *p = gms_model_data(m);
+    gms_ckpt_begin(w, "SPRG", 1);
+    gms_ckpt_put_f64(w, p->tension);
+    return gms_ckpt_end(w);
+}
+
+static int spring_restore(gms_model *m, gms_ckpt_reader *r)
+{
+    spring *p = gms_model_data(m);
+    double tension = 0;
+    gms_ckpt_open_section(r, "SPRG", 1, NULL);
+    gms_ckpt_get_f64(r, &tension);
+    /* the reader's errors are sticky: one check at the close */
+    if (gms_ckpt_close_section(r)) return gms_model_error(m, GMS_EINPUT, "%s", gms_ckpt_reader_error(r));
+    if (!(tension >= 0 && isfinite(tension)))
+        return gms_model_error(m, GMS_EINPUT, "checkpoint: tension %g is not a magnitude", tension);
+    p->tension = tension;
+    return 0;
+}
+
 static const gms_model_class spring_class = {
     .keyword = "Spring",
     .kind = GMS_MODEL_ENV,
@@ -109,6 +145,8 @@ static const gms_model_class spring_class = {
     .link = spring_link,
     .update = spring_update,
     .outputs = spring_outputs,
+    .save = spring_save,
+    .restore = spring_restore,
 };
 
 /* ------------------------------------------------------------ the program */
@@ -124,43 +162,114 @@ static const char scenario[] =
     "Fvect \"B forces\" Frame \"inertial\"\n"
     "Spring \"tether\" Bodies \"A\", \"B\" Stiffness 20 Damping 1\n";
 
-int main(void)
+static gms_scenario *load(void)
 {
     gms_scenario *sc = gms_scenario_new();
-    if (!sc) return 1;
+    if (!sc) return NULL;
     /* the built-in keywords and ours */
     if (gms_models_register_builtin(sc) || gms_scenario_register_model(sc, &spring_class)) {
         fprintf(stderr, "custom_model: registration refused\n");
         gms_scenario_free(sc);
-        return 1;
+        return NULL;
     }
     if (gms_scenario_load_string(sc, "custom_model.sim", scenario, sizeof scenario - 1)) {
         gms_diags_render(gms_scenario_diags(sc), stderr);
         gms_scenario_free(sc);
-        return 1;
+        return NULL;
     }
+    return sc;
+}
+
+static int steps(gms_sim *sim, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (gms_sim_step(sim)) {
+            fprintf(stderr, "custom_model: %s\n", gms_sim_error(sim));
+            return -1;
+        }
+    return 0;
+}
+
+/* both bodies' states and the tension, compared as bits */
+static int same(gms_sim *s1, gms_sim *s2)
+{
+    if (gms_sim_step_count(s1) != gms_sim_step_count(s2)) return 0;
+    for (int b = 0; b < gms_body_count(s1); b++) {
+        gms_state x, y;
+        memset(&x, 0, sizeof x);
+        memset(&y, 0, sizeof y);
+        if (gms_body_state(s1, b, &x) != gms_body_state(s2, b, &y) || memcmp(&x, &y, sizeof x)) return 0;
+    }
+    const double *t1 = gms_sim_quantity(s1, "tether", "tension"), *t2 = gms_sim_quantity(s2, "tether", "tension");
+    return t1 && t2 && memcmp(t1, t2, sizeof *t1) == 0;
+}
+
+/* Checkpoint sim (gms_sim_save: the whole state, Spring's section
+ * included), restore it into a second simulation loaded from the same
+ * scenario (gms_sim_restore), step both n more cycles; 1 when they agreed
+ * bit for bit at the restore and after the n cycles. */
+static int restart_agrees(gms_sim *sim, int n)
+{
+    int agree = 0;
+    const uint8_t *data = NULL;
+    size_t size = 0;
+    gms_scenario *sc2 = NULL;
+    gms_ckpt_reader *r = NULL;
+    gms_ckpt_writer *w = gms_ckpt_writer_new();
+    if (!w) return 0;
+    double at = gms_sim_time(sim) - gms_sim_t0(sim);
+    if (gms_sim_save(sim, w)) {
+        fprintf(stderr, "custom_model: checkpoint: %s\n", gms_sim_error(sim));
+    } else if (gms_ckpt_writer_finish(w, &data, &size)) {
+        const char *e = gms_ckpt_writer_error(w);
+        fprintf(stderr, "custom_model: checkpoint: %s\n", e ? e : "cannot finish");
+    } else if ((sc2 = load()) != NULL) {
+        gms_sim *sim2 = gms_scenario_sim(sc2);
+        r = gms_ckpt_reader_open(data, size);
+        if (!r) {
+            fprintf(stderr, "custom_model: restore: out of memory\n");
+        } else if (gms_sim_restore(sim2, r)) {
+            fprintf(stderr, "custom_model: restore: %s\n", gms_sim_error(sim2));
+        } else if (gms_ckpt_reader_finish(r)) {
+            const char *e = gms_ckpt_reader_error(r);
+            fprintf(stderr, "custom_model: restore: %s\n", e ? e : "the checkpoint holds more than the state");
+        } else {
+            int same0 = same(sim, sim2);
+            agree = same0 && !steps(sim, n) && !steps(sim2, n) && same(sim, sim2);
+            printf("custom_model: checkpoint at %.1f s (%zu bytes), restored into a second simulation: %s\n",
+                   at, size,
+                   agree ? "both agree bit for bit at the restore and after the rest of the run" : "MISMATCH");
+        }
+    }
+    gms_ckpt_reader_free(r);
+    gms_ckpt_writer_free(w);
+    gms_scenario_free(sc2);
+    return agree;
+}
+
+int main(void)
+{
+    gms_scenario *sc = load();
+    if (!sc) return 1;
     gms_sim *sim = gms_scenario_sim(sc);
     int a = gms_body_find(sim, "A"), b = gms_body_find(sim, "B");
     const double *tension = gms_sim_quantity(sim, "tether", "tension");
-    const int steps = 10000;   /* 10 s */
-    for (int i = 0; i < steps; i++)
-        if (gms_sim_step(sim)) {
-            fprintf(stderr, "custom_model: %s\n", gms_sim_error(sim));
-            gms_scenario_free(sc);
-            return 1;
-        }
-    gms_state sa, sb;
-    gms_body_state(sim, a, &sa);
-    gms_body_state(sim, b, &sb);
-    /* relative motion: x'' = -(2k/m) x - (2c/m) x', x(0) = 1, x'(0) = 0 */
-    double t = gms_sim_time(sim), w0 = 2.0, zw = 0.1, wd = sqrt(w0 * w0 - zw * zw);
-    double x = sa.r[0] - sb.r[0], xe = exp(-zw * t) * (cos(wd * t) + zw / wd * sin(wd * t));
-    double p = 10 * (sa.v[0] + sb.v[0]);   /* total momentum: the forces cancel */
-    printf("custom_model: Spring \"tether\" after %.1f s: separation %.6f m (closed form %.6f), tension %.4f N, "
-           "total momentum %.2e kg m/s\n", t, x, xe, tension ? *tension : NAN, p);
-    /* the force is held over each step (set at the start of the cycle), a
-     * first-order error in the step: about 1e-3 m here */
-    int ok = fabs(x - xe) < 5e-3 && fabs(p) < 1e-9 && tension != NULL;
+    const int nsteps = 10000, half = 5000;   /* 10 s, a checkpoint at 5 s */
+    int ok = 0;
+    if (!steps(sim, half) && restart_agrees(sim, nsteps - half) && gms_sim_step_count(sim) == nsteps) {
+        gms_state sa, sb;
+        gms_body_state(sim, a, &sa);
+        gms_body_state(sim, b, &sb);
+        /* relative motion: x'' = -(2k/m) x - (2c/m) x', x(0) = 1, x'(0) = 0 */
+        double t = gms_sim_time(sim), w0 = 2.0, zw = 0.1, wd = sqrt(w0 * w0 - zw * zw);
+        double x = sa.r[0] - sb.r[0], xe = exp(-zw * t) * (cos(wd * t) + zw / wd * sin(wd * t));
+        double p = 10 * (sa.v[0] + sb.v[0]);   /* total momentum: the forces cancel */
+        printf("custom_model: Spring \"tether\" after %.1f s: separation %.6f m (closed form %.6f), tension %.4f N, "
+               "total momentum %.2e kg m/s\n", t, x, xe, tension ? *tension : NAN, p);
+        /* the force is held over each step (set at the start of the cycle), a
+         * first-order error in the step: about 1e-3 m here */
+        ok = fabs(x - xe) < 5e-3 && fabs(p) < 1e-9 && tension != NULL;
+    }
     printf("custom_model: %s\n", ok ? "ok" : "MISMATCH");
     gms_scenario_free(sc);
     return ok ? 0 : 1;

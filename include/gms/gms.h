@@ -52,6 +52,7 @@ int         gms_sim_units(const gms_sim *sim);
 /* initial time, step; fixed before gms_sim_link */
 int         gms_sim_set_time(gms_sim *sim, double t0, double h);
 double      gms_sim_time(const gms_sim *sim);      /* t0 + n*h */
+double      gms_sim_t0(const gms_sim *sim);        /* TimeIC: the time of cycle 0 */
 int64_t     gms_sim_step_count(const gms_sim *sim);
 double      gms_sim_dt(const gms_sim *sim);
 /* Resolve and check everything, compute initial states, start multistep
@@ -206,6 +207,9 @@ int  gms_body_force(const gms_sim *sim, int body, double f[3], double mom[3]);
 int  gms_body_attach(gms_sim *sim, int a, int b);
 int  gms_body_detach(gms_sim *sim, int a);
 int  gms_body_attached_to(const gms_sim *sim, int a);  /* -1 when free */
+/* 1 when the body is a member of a docked stack (its base too, which
+ * gms_body_attached_to answers -1 for), 0 when free or not a body */
+int  gms_body_docked(const gms_sim *sim, int body);
 
 /* ---------------------------------------------------------- components */
 enum gms_comp_type { GMS_COMP_MASS = 1, GMS_COMP_FORCE = 2, GMS_COMP_MOMENT = 3 };
@@ -412,6 +416,9 @@ const gms_event *gms_event_get(const gms_sim *sim, int i);
 /* messages of the run (events, docking, phase changes) go to a log hook */
 typedef void (*gms_log_fn)(void *ctx, double t, const char *msg);
 void gms_sim_set_log(gms_sim *sim, gms_log_fn fn, void *ctx);
+/* the hook installed (each output may be NULL), so a caller that installs
+ * its own for a while can put the previous one back */
+void gms_sim_get_log(const gms_sim *sim, gms_log_fn *fn, void **ctx);
 void gms_sim_log(gms_sim *sim, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 2, 3)))

@@ -1,6 +1,6 @@
 /* gms output task: files written by a separate I/O thread from ring
  * buffers the computation fills, sized when a file is added (see
- * src/exec/io.c). */
+ * src/run/io.c). */
 #ifndef GMS_IO_H
 #define GMS_IO_H
 #include <stddef.h>

@@ -46,7 +46,8 @@ struct gms_sim {
     struct gms_store *st;       /* the state rings (translational and rotational slots) */
     struct gms_exec *ex;        /* models, events, scheduler */
     /* counts and arrays of the body and executive layers, kept in the spine
-     * because the run driver (src/exec/run.c) still reads them directly */
+     * because the engine's layers from body up index them in their loops
+     * (above the engine, src/run uses gms_body_count, gms_model_get, ...) */
     int nbody;                  /* bodies */
     struct gms_body_st *body;   /* [nbody] the bodies' state (body/body.h) */
     int nmodel;                 /* model instances */

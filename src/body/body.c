@@ -40,7 +40,7 @@ int gms_body_add(gms_sim *sim, const char *name, int parent)
     memset(r_k, 0, sizeof *r_k);
     r->parent = GMS_ROOT;
     r->child = r->sibling = r->last_child = -1;
-    r_c->tframe = r_c->rframe = r_c->qframe = r->tframe = -1;
+    r_c->tframe = r_c->rframe = r_c->qframe = -1;
     r->tmethod = r->wmethod = r->qmethod = GMS_INTEG_RECTANGULAR;
     r_k->tslot = r_k->rslot = -1;
     r_c->init_frame = -1;
@@ -154,7 +154,7 @@ int gms_body_set_tstate(gms_sim *sim, int b, int frame, int method)
     if (!valid_body(sim, b)) return BAD_BODY(sim, b);
     if (frame >= gms_frame_count(sim)) return gms_err_(sim, GMS_EINPUT, "bad frame id %d", frame);
     if (frame >= 0 && check_method(sim, method)) return GMS_EINPUT;
-    sim->bd->cfg[b].tframe = sim->body[b].tframe = frame < 0 ? -1 : frame;
+    sim->bd->cfg[b].tframe = frame < 0 ? -1 : frame;
     sim->body[b].tmethod = method;
     return 0;
 }
@@ -280,6 +280,7 @@ void gms_body_methods(const gms_sim *sim, int b, int *tm, int *wm, int *qm)
 int gms_body_tframe(const gms_sim *sim, int b) { return valid_body(sim, b) ? sim->bd->cfg[b].tframe : -1; }
 int gms_body_rframe(const gms_sim *sim, int b) { return valid_body(sim, b) ? sim->bd->cfg[b].rframe : -1; }
 int gms_body_qframe(const gms_sim *sim, int b) { return valid_body(sim, b) ? sim->bd->cfg[b].qframe : -1; }
+int gms_body_docked(const gms_sim *sim, int b) { return valid_body(sim, b) && sim->body[b].composite >= 0; }
 
 int gms_body_mass(const gms_sim *sim, int b, double *m, double cg[3], double J[9])
 {

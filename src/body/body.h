@@ -62,7 +62,6 @@ typedef struct gms_body_st {
     int composite;                            /* docked stack index, -1 */
     int64_t hist_base;                        /* step of the oldest valid ring entry */
     uint64_t mass_seen;                       /* mass_version at the last summation */
-    int tframe;                               /* = cfg.tframe, for src/exec/run.c until it uses the API */
 } gms_body_st;
 
 /* A component: summation element (chain root) or member of a chain */

@@ -145,6 +145,12 @@ void gms_sim_set_log(gms_sim *sim, gms_log_fn fn, void *ctx)
     sim->log_ctx = ctx;
 }
 
+void gms_sim_get_log(const gms_sim *sim, gms_log_fn *fn, void **ctx)
+{
+    if (fn) *fn = sim->log_fn;
+    if (ctx) *ctx = sim->log_ctx;
+}
+
 void gms_sim_log(gms_sim *sim, const char *fmt, ...)
 {
     if (!sim->log_fn) return;

@@ -1,8 +1,8 @@
 /* The executive layer (src/exec): the simulation object, link
  * orchestration, the scheduler of the cycle, docking, models and their
  * executive calls, events and named quantities.  Uses every engine layer
- * below it (integ, body, frame, math, base).  The run driver (run.c, io.c)
- * lives here for now and uses this header until it moves onto the public API.
+ * below it (integ, body, frame, math, base).  The run driver above it
+ * (src/run) sees none of this: it uses the public API only.
  *
  * CONFIGURATION: model instances (class, name, cycle multiple), which models
  * have stage functions for which body, events (what and when), the

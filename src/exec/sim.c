@@ -110,3 +110,4 @@ int gms_sim_step(gms_sim *sim)
 }
 
 int gms_sim_stop_requested(const gms_sim *sim) { return sim->stop_requested; }
+double gms_sim_t0(const gms_sim *sim) { return sim->t0; }

@@ -1,11 +1,12 @@
 /* The run driver: cycles until the stop time, sampling states at TimeIC,
  * every LogDT and at the final time, printing at PrintDT, stopping cleanly
  * on a fault or a signal with every output complete up to the last
- * finished cycle. */
+ * finished cycle.  Above the engine: it sees a simulation only through the
+ * public API (include/gms), as a program embedding gms would. */
 #include "gms/run.h"
 #include "gms/checkpoint.h"
 #include "gms/io.h"
-#include "internal.h"
+#include "gms/gms.h"
 #include <errno.h>
 #include <inttypes.h>
 #include <stddef.h>
@@ -36,6 +37,7 @@ typedef struct out_rec {
 
 typedef struct run_ctx {
     gms_sim *sim;
+    int nbody, nmodel;    /* fixed once linked: counted at run start */
     gms_io *io;
     int ch_states, ch_print, ch_events, ch_outputs;
     int nout;
@@ -137,7 +139,7 @@ static int sample(run_ctx *c)
 {
     gms_sim *sim = c->sim;
     double t = gms_sim_time(sim);
-    for (int b = 0; b < sim->nbody; b++) {
+    for (int b = 0; b < c->nbody; b++) {
         state_rec r;
         gms_state st;
         memset(&r, 0, sizeof r);
@@ -176,10 +178,11 @@ static int outputs_setup(run_ctx *c, char **hdr, size_t *hdr_n, gms_run_result *
     const char *names[MODEL_OUT_MAX];
     const double *vals[MODEL_OUT_MAX];
     size_t cap = sizeof "time\n", nout = 0;
-    for (int i = 0; i < sim->nmodel; i++) {
-        gms_model *m = sim->model[i];
-        if (!m->cls->outputs) continue;
-        int n = m->cls->outputs(m, names, vals, MODEL_OUT_MAX);
+    for (int i = 0; i < c->nmodel; i++) {
+        gms_model *m = gms_model_get(sim, i);
+        const gms_model_class *cls = gms_model_class_of(m);
+        if (!cls->outputs) continue;
+        int n = cls->outputs(m, names, vals, MODEL_OUT_MAX);
         size_t ml = strlen(gms_model_name(m));
         for (int j = 0; j < n; j++) {
             if (!isfinite(*vals[j]) && !*fault) {
@@ -206,10 +209,11 @@ static int outputs_setup(run_ctx *c, char **hdr, size_t *hdr_n, gms_run_result *
     if (!buf || !c->outv || !c->outname || !c->outmodel || !c->orec) goto nomem;
     size_t k = 4;
     memcpy(buf, "time", 4);
-    for (int i = 0; i < sim->nmodel; i++) {
-        gms_model *m = sim->model[i];
-        if (!m->cls->outputs) continue;
-        int n = m->cls->outputs(m, names, vals, MODEL_OUT_MAX);
+    for (int i = 0; i < c->nmodel; i++) {
+        gms_model *m = gms_model_get(sim, i);
+        const gms_model_class *cls = gms_model_class_of(m);
+        if (!cls->outputs) continue;
+        int n = cls->outputs(m, names, vals, MODEL_OUT_MAX);
         const char *mn = gms_model_name(m);
         for (int j = 0; j < n; j++) {
             size_t need = strlen(mn) + 1 + strlen(names[j]) + 1;
@@ -265,7 +269,7 @@ static int outputs_bad(run_ctx *c, gms_run_result *res)
     for (i = 0; i < c->nout; i++)
         if (!isfinite(*c->outv[i])) {
             snprintf(res->msg, sizeof res->msg, "t=%.17g: model \"%s\": non-finite output \"%s\" (%g)",
-                     gms_sim_time(c->sim), gms_model_name(c->sim->model[c->outmodel[i]]), c->outname[i],
+                     gms_sim_time(c->sim), gms_model_name(gms_model_get(c->sim, c->outmodel[i])), c->outname[i],
                      *c->outv[i]);
             break;
         }
@@ -293,7 +297,7 @@ static int text_line(run_ctx *c, int ch, const char *prefix, const char *s, cons
     return gms_io_text(c->io, ch, suffix, strlen(suffix));
 }
 
-static const char *len_unit(const gms_sim *sim) { return sim->units == GMS_UNITS_SI ? "m" : "ft"; }
+static const char *len_unit(const gms_sim *sim) { return gms_sim_units(sim) == GMS_UNITS_SI ? "m" : "ft"; }
 
 /* a name in print.txt, with line breaks and control characters escaped */
 static void print_name(FILE *f, const char *s)
@@ -342,33 +346,36 @@ static int print_all(run_ctx *c)
     gms_sim *sim = c->sim;
     FILE *f = c->pf;
     int rc;
-    fprintf(f, "==== t = %.6f s (elapsed %.3f s) ====\n", gms_sim_time(sim), gms_sim_time(sim) - sim->t0);
-    for (int b = 0; b < sim->nbody; b++) {
+    fprintf(f, "==== t = %.6f s (elapsed %.3f s) ====\n", gms_sim_time(sim), gms_sim_time(sim) - gms_sim_t0(sim));
+    for (int b = 0; b < c->nbody; b++) {
         gms_state st;
         int v = gms_body_state(sim, b, &st);
         fputs("body \"", f);
         print_name(f, gms_body_name(sim, b));
-        fprintf(f, "\"%s\n", sim->body[b].composite >= 0 ? " (docked)" : "");
+        fprintf(f, "\"%s\n", gms_body_docked(sim, b) ? " (docked)" : "");
         if (v & 1) {
             fprintf(f, "  r = (%.6f, %.6f, %.6f) %s  v = (%.6f, %.6f, %.6f) %s/s in \"", st.r[0], st.r[1], st.r[2],
                     len_unit(sim), st.v[0], st.v[1], st.v[2], len_unit(sim));
-            print_name(f, gms_frame_name(sim, sim->body[b].tframe));
+            print_name(f, gms_frame_name(sim, gms_body_tframe(sim, b)));
             fputs("\"\n", f);
         }
         if (v & 2)
             fprintf(f, "  q = (%.9f, %.9f, %.9f, %.9f)  w = (%.6e, %.6e, %.6e) rad/s\n", st.q[0], st.q[1], st.q[2],
                     st.q[3], st.w[0], st.w[1], st.w[2]);
-        if (sim->body[b].mass > 0) fprintf(f, "  mass = %.6f\n", sim->body[b].mass);
+        double mass = 0;
+        gms_body_mass(sim, b, &mass, NULL, NULL);
+        if (mass > 0) fprintf(f, "  mass = %.6f\n", mass);
         if ((rc = print_part(c))) return rc;
         f = c->pf;
     }
-    for (int i = 0; i < sim->nmodel; i++) {
-        gms_model *m = sim->model[i];
-        if (!m->cls->print) continue;
+    for (int i = 0; i < c->nmodel; i++) {
+        gms_model *m = gms_model_get(sim, i);
+        const gms_model_class *cls = gms_model_class_of(m);
+        if (!cls->print) continue;
         fputs("model \"", f);
         print_name(f, gms_model_name(m));
-        fprintf(f, "\" (%s)\n", m->cls->keyword);
-        m->cls->print(m, f);
+        fprintf(f, "\" (%s)\n", cls->keyword);
+        cls->print(m, f);
         if ((rc = print_part(c))) return rc;
         f = c->pf;
     }
@@ -489,7 +496,7 @@ static int ckpt_plan(run_ctx *c, int64_t first, int64_t nstop, int restart, gms_
     for (size_t i = 0; i < o->nckpt_at; i++) {
         int64_t k = c->ckat[i];
         if (k < first + restart || k > nstop) {
-            double h = c->sim->h;
+            double h = gms_sim_dt(c->sim);
             snprintf(res->msg, sizeof res->msg,
                      "checkpoint at %.10g s after TimeIC (cycle %" PRId64 ") is outside the run%s (cycles %" PRId64
                      " .. %" PRId64 ", %.10g .. %.10g s)",
@@ -541,7 +548,7 @@ static int ckpt_write(run_ctx *c, gms_run_result *res)
     gms_ckpt_writer_reset(w);
     gms_ckpt_header *h = gms_ckpt_writer_header(w);
     if (o->config_hash) memcpy(h->config_hash, o->config_hash, GMS_HASH_SIZE);
-    h->step = (uint64_t)sim->step;
+    h->step = (uint64_t)gms_sim_step_count(sim);
     h->time = gms_sim_time(sim);
     char v[64];
     gms_ckpt_writer_set_meta(w, "gms_version", GMS_VERSION);
@@ -554,7 +561,8 @@ static int ckpt_write(run_ctx *c, gms_run_result *res)
     }
     int rc = gms_sim_save(sim, w);
     if (rc) {
-        snprintf(res->msg, sizeof res->msg, "checkpoint at cycle %" PRId64 ": %s", sim->step, gms_sim_error(sim));
+        snprintf(res->msg, sizeof res->msg, "checkpoint at cycle %" PRId64 ": %s", gms_sim_step_count(sim),
+                 gms_sim_error(sim));
         return rc;
     }
     ckpt_put_run(c, w, pos);
@@ -565,7 +573,7 @@ static int ckpt_write(run_ctx *c, gms_run_result *res)
         snprintf(res->msg, sizeof res->msg, "out of memory");
         return GMS_ENOMEM;
     }
-    snprintf(path, plen, "%s/checkpoint-%" PRId64 ".gmsck", dir, sim->step);
+    snprintf(path, plen, "%s/checkpoint-%" PRId64 ".gmsck", dir, gms_sim_step_count(sim));
     if (gms_ckpt_writer_write_file(w, path)) {
         snprintf(res->msg, sizeof res->msg, "%s: %s", path, gms_ckpt_writer_error(w));
         free(path);
@@ -586,9 +594,9 @@ static int ckpt_restore(run_ctx *c, int64_t nstop, uint64_t pos[4], gms_run_resu
     const gms_ckpt_header *h = gms_ckpt_reader_header(r);
     if (gms_ckpt_reader_error(r)) goto bad;
     if (c->o->config_hash && gms_ckpt_reader_check_config(r, c->o->config_hash)) goto bad;
-    if (sim->step != 0) {
+    if (gms_sim_step_count(sim) != 0) {
         snprintf(res->msg, sizeof res->msg, "restart into a simulation that has already run %" PRId64 " cycles",
-                 sim->step);
+                 gms_sim_step_count(sim));
         return GMS_EINPUT;
     }
     if (h->step > (uint64_t)nstop) {
@@ -601,9 +609,9 @@ static int ckpt_restore(run_ctx *c, int64_t nstop, uint64_t pos[4], gms_run_resu
         snprintf(res->msg, sizeof res->msg, "%s", gms_sim_error(sim));
         return GMS_EINPUT;
     }
-    if (sim->step != (int64_t)h->step) {
+    if (gms_sim_step_count(sim) != (int64_t)h->step) {
         snprintf(res->msg, sizeof res->msg, "the checkpoint's state is at cycle %" PRId64 ", its header says %" PRIu64,
-                 sim->step, h->step);
+                 gms_sim_step_count(sim), h->step);
         return GMS_EINPUT;
     }
     int64_t logk = 0, prtk = 0;
@@ -634,6 +642,9 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
     memset(&c, 0, sizeof c);
     c.sim = sim;
     c.o = o;
+    c.nbody = gms_body_count(sim);
+    c.nmodel = gms_model_count(sim);
+    const double t0 = gms_sim_t0(sim), h = gms_sim_dt(sim);
     /* the stop as a step count; a stop that cannot be one is refused
      * before anything is created */
     int64_t nstop, logk, prtk;
@@ -648,31 +659,31 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
         logk = o->log_every;
         prtk = o->print_every;
     } else {
-        double kstop = (o->tstop - sim->t0) / sim->h;
+        double kstop = (o->tstop - t0) / h;
         if (!(kstop > -0.5)) {
-            snprintf(res->msg, sizeof res->msg, "stop time %.17g is before TimeIC %.17g", o->tstop, sim->t0);
+            snprintf(res->msg, sizeof res->msg, "stop time %.17g is before TimeIC %.17g", o->tstop, t0);
             return res->status = GMS_EINPUT;
         }
         if (!(kstop <= 0x1p53)) {
             snprintf(res->msg, sizeof res->msg,
                      "stop time %.17g is %g steps of %g s after TimeIC: more than the 2^53 that can be counted exactly",
-                     o->tstop, kstop, sim->h);
+                     o->tstop, kstop, h);
             return res->status = GMS_EINPUT;
         }
         /* at least one step when the duration is positive (language.md) */
         nstop = (int64_t)llround(kstop);
         if (nstop == 0 && kstop > 0) nstop = 1;
-        logk = interval_steps(o->log_dt, sim->h);
-        prtk = interval_steps(o->print_dt, sim->h);
+        logk = interval_steps(o->log_dt, h);
+        prtk = interval_steps(o->print_dt, h);
     }
-    /* sim->step counts from TimeIC, so nstop is also the absolute step */
+    /* the step count is from TimeIC, so nstop is also the absolute step */
     c.logk = logk;
     c.prtk = prtk;
     uint64_t rpos[4] = {0, 0, 0, 0};
     if (o->restart && (st = ckpt_restore(&c, nstop, rpos, res))) return res->status = st;
     res->t_start = gms_sim_time(sim);
     res->t_end = res->t_start;
-    if ((st = ckpt_plan(&c, sim->step, nstop, o->restart != NULL, res))) {
+    if ((st = ckpt_plan(&c, gms_sim_step_count(sim), nstop, o->restart != NULL, res))) {
         ctx_free(&c);
         return res->status = st;
     }
@@ -708,7 +719,7 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
         return res->status = st;
     }
     size_t namemax = 0;
-    for (int b = 0; b < sim->nbody; b++) {
+    for (int b = 0; b < c.nbody; b++) {
         size_t l = strlen(gms_body_name(sim, b));
         if (l > namemax) namemax = l;
     }
@@ -749,8 +760,9 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
         return res->status = GMS_EIO;
     }
     res->started = 1;
-    gms_log_fn old_log = sim->log_fn;
-    void *old_ctx = sim->log_ctx;
+    gms_log_fn old_log;
+    void *old_ctx;
+    gms_sim_get_log(sim, &old_log, &old_ctx);
     gms_sim_set_log(sim, on_log, &c);
 
     static const char header[] = "time,body,x,y,z,vx,vy,vz,q0,q1,q2,q3,wx,wy,wz\n";
@@ -784,12 +796,13 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
         res->status = GMS_EIO;
     }
     /* a checkpoint of the initial state, after its samples */
-    if (!res->status && !o->restart && ckpt_due(&c, sim->step) && (st = ckpt_write(&c, res))) res->status = st;
+    if (!res->status && !o->restart && ckpt_due(&c, gms_sim_step_count(sim)) && (st = ckpt_write(&c, res)))
+        res->status = st;
     double w0 = wall_now(), wlast = w0;
-    int64_t step0 = sim->step, good = sim->step;
+    int64_t step0 = gms_sim_step_count(sim), good = step0, k = step0;
     /* a restart from the cycle a Stop event ended continues no further */
-    int stopped = o->restart && sim->stop_requested;
-    while (!res->status && !stopped && sim->step < nstop) {
+    int stopped = o->restart && gms_sim_stop_requested(sim);
+    while (!res->status && !stopped && k < nstop) {
         int src = gms_sim_step(sim);
         if (src) {
             snprintf(res->msg, sizeof res->msg, "%s", gms_sim_error(sim));
@@ -800,19 +813,21 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
             res->status = GMS_ERUN;
             break;
         }
-        good = sim->step;
-        int last = sim->step == nstop || sim->stop_requested || (o->interrupt && *o->interrupt);
-        if ((sim->step % logk == 0 || last) && sample(&c)) {
+        k = gms_sim_step_count(sim);
+        good = k;
+        int stop = gms_sim_stop_requested(sim);
+        int last = k == nstop || stop || (o->interrupt && *o->interrupt);
+        if ((k % logk == 0 || last) && sample(&c)) {
             snprintf(res->msg, sizeof res->msg, "%s", gms_io_error(c.io));
             res->status = GMS_EIO;
             break;
         }
-        if ((sim->step % prtk == 0 || last) && (rc = print_all(&c))) {
+        if ((k % prtk == 0 || last) && (rc = print_all(&c))) {
             snprintf(res->msg, sizeof res->msg, "%s", rc == -2 ? c.perr : gms_io_error(c.io));
             res->status = GMS_EIO;
             break;
         }
-        if (ckpt_due(&c, sim->step) && (st = ckpt_write(&c, res))) {
+        if (ckpt_due(&c, k) && (st = ckpt_write(&c, res))) {
             res->status = st;
             break;
         }
@@ -820,13 +835,13 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
             res->signal = (int)*o->interrupt;
             break;
         }
-        if (sim->stop_requested) break;
-        if (o->progress && (sim->step & 255) == 0) {
+        if (stop) break;
+        if (o->progress && (k & 255) == 0) {
             double w = wall_now();
             if (w - wlast >= 0.25) {
                 wlast = w;
-                double el = gms_sim_time(sim) - sim->t0;
-                o->progress(o->progress_ctx, gms_sim_time(sim), nstop > 0 ? (double)sim->step / (double)nstop : 1,
+                double el = gms_sim_time(sim) - t0;
+                o->progress(o->progress_ctx, gms_sim_time(sim), nstop > 0 ? (double)k / (double)nstop : 1,
                             w > w0 ? el / (w - w0) : 0);
             }
         }
@@ -835,7 +850,7 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
     /* the last completed cycle: a cycle whose outputs failed the check
      * advanced the state but is not one */
     res->steps = good - step0;
-    res->t_end = sim->step == good ? gms_sim_time(sim) : sim->t0 + (double)good * sim->h;
+    res->t_end = gms_sim_step_count(sim) == good ? gms_sim_time(sim) : t0 + (double)good * h;
     if (res->status == GMS_ERUN) {
         char pre[400];
         snprintf(pre, sizeof pre, "%.6f run-time fault: ", res->t_end);
