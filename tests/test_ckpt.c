@@ -14,6 +14,7 @@
  * and from truncated, corrupted or foreign files, are refused with exit 1;
  * a model class with state but no save/restore refuses checkpointing. */
 #include "t.h"
+#include "tfile.h"
 #include "gms/ckpt.h"
 #include "gms/checkpoint.h"
 #include "gms/init.h"
@@ -39,15 +40,7 @@ typedef struct buf {
 static buf slurp(const char *path)
 {
     buf b = {NULL, 0};
-    FILE *f = fopen(path, "rb");
-    if (!f) return b;
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    b.p = malloc((size_t)(n > 0 ? n : 0) + 1);
-    if (b.p && n > 0 && fread(b.p, 1, (size_t)n, f) == (size_t)n) b.n = (size_t)n;
-    if (b.p) b.p[b.n] = 0;
-    fclose(f);
+    b.p = t_read_file(path, &b.n);
     return b;
 }
 

@@ -3,6 +3,7 @@
  * outputs cli.md fixes; options, -D precedence, includes, events, exit
  * codes, write errors, signals and determinism. */
 #include "t.h"
+#include "tfile.h"
 #include "gms/io.h"
 #include <math.h>
 #include <signal.h>
@@ -29,16 +30,7 @@ static char *read_file(const char *name)
 {
     char p[512];
     snprintf(p, sizeof p, "%s/%s", dir, name);
-    FILE *f = fopen(p, "rb");
-    if (!f) return NULL;
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    char *b = malloc((size_t)n + 1);
-    if (b && fread(b, 1, (size_t)n, f) != (size_t)n) n = 0;
-    if (b) b[n] = 0;
-    fclose(f);
-    return b;
+    return t_read_file(p, NULL);
 }
 
 /* run gms with args (a shell fragment) in the temp dir; returns the exit

@@ -4,6 +4,7 @@
  * with the counts the load checked; every failure of the output task
  * carries a message. */
 #include "t.h"
+#include "tfile.h"
 #include "gms/init.h"
 #include "gms/io.h"
 #include "gms/run.h"
@@ -12,20 +13,6 @@
 #include <unistd.h>
 
 static char dir[256];
-
-static char *slurp(const char *path)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f) return NULL;
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    char *b = malloc((size_t)n + 1);
-    if (b && fread(b, 1, (size_t)n, f) != (size_t)n) n = 0;
-    if (b) b[n] = 0;
-    fclose(f);
-    return b;
-}
 
 static int lines(const char *s)
 {
@@ -62,7 +49,7 @@ static int states_rows(const char *sub)
 {
     char p[600];
     snprintf(p, sizeof p, "%s/%s/states.csv", dir, sub);
-    char *s = slurp(p);
+    char *s = t_read_file(p, NULL);
     int n = s ? lines(s) - 1 : -1;
     free(s);
     return n;
@@ -148,7 +135,7 @@ static void io_messages(void)
     T_OK(gms_io_start(io) == 0);
     T_OK(gms_io_text(io, ch, big, n) == 0);
     T_OK(gms_io_close(io, msg, sizeof msg) == 0);
-    char *back = slurp(p);
+    char *back = t_read_file(p, NULL);
     T_CHECK(back && strlen(back) == n && !memcmp(back, big, n), "split text complete");
     free(back);
     free(big);

@@ -4,6 +4,7 @@
  * gnuplot is reported.  Without gnuplot the drawing checks cannot run: that
  * is a failure under CI (which installs it) and a reported skip elsewhere. */
 #include "t.h"
+#include "tfile.h"
 #include <errno.h>
 #include <stdlib.h>
 #include <sys/stat.h>
@@ -30,16 +31,7 @@ static char *read_file(const char *name)
 {
     char p[1024];
     path_in(p, sizeof p, name);
-    FILE *f = fopen(p, "rb");
-    if (!f) return NULL;
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    char *b = malloc((size_t)n + 1);
-    if (b && fread(b, 1, (size_t)n, f) != (size_t)n) n = 0;
-    if (b) b[n] = 0;
-    fclose(f);
-    return b;
+    return t_read_file(p, NULL);
 }
 
 static int exists(const char *abs)

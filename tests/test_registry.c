@@ -8,6 +8,7 @@
 #include "gms/init.h"
 #include "gms/models.h"
 #include "t.h"
+#include "tfile.h"
 #include <stdlib.h>
 #include <string.h>
 
@@ -226,16 +227,7 @@ static char *read_text(const char *rel)
     const char *root = getenv("GMS_ROOT");
     char path[4096];
     snprintf(path, sizeof path, "%s/%s", root ? root : ".", rel);
-    FILE *f = fopen(path, "rb");
-    if (!f) return NULL;
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    char *b = malloc((size_t)n + 1);
-    if (b && fread(b, 1, (size_t)n, f) != (size_t)n) n = 0;
-    if (b) b[n] = 0;
-    fclose(f);
-    return b;
+    return t_read_file(path, NULL);
 }
 
 /* text with the first `a` replaced by `b`, then `tail` appended */

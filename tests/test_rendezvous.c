@@ -10,6 +10,7 @@
 #include "gms/init.h"
 #include "gms/models.h"
 #include "t.h"
+#include "tfile.h"
 #include <stdlib.h>
 #include <time.h>
 
@@ -43,21 +44,6 @@ static int logged(const logbuf *b, const char *s)
     for (int i = 0; i < b->n; i++)
         if (strstr(b->line[i], s)) return 1;
     return 0;
-}
-
-static char *read_text(const char *path, size_t *len)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f) return NULL;
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    char *b = malloc((size_t)n + 1);
-    if (b && fread(b, 1, (size_t)n, f) != (size_t)n) n = 0;
-    if (b) b[n] = 0;
-    fclose(f);
-    if (len) *len = (size_t)n;
-    return b;
 }
 
 /* replace the first occurrence of a by b in s (a new string) */
@@ -243,7 +229,7 @@ static void test_seeds(void)
 static void test_truth_blind(void)
 {
     size_t len;
-    char *text = read_text(EXAMPLE, &len);
+    char *text = t_read_file(EXAMPLE, &len);
     T_CHECK(text != NULL, "read %s", EXAMPLE);
     if (!text) return;
     char *b1 = subst(text, "Radar \"Shuttle Radar\" Vehicle \"Shuttle\" Target \"Space Station\"",
@@ -382,7 +368,7 @@ static void test_undock(void)
 static void test_errors(void)
 {
     size_t len;
-    char *text = read_text(EXAMPLE, &len);
+    char *text = t_read_file(EXAMPLE, &len);
     if (!text) return;
     struct {
         const char *from, *to, *msg;

@@ -3,6 +3,7 @@
  * body is docked (the base of a stack too, which gms_body_attached_to does
  * not tell); and gms_run's print.txt, which shows them. */
 #include "t.h"
+#include "tfile.h"
 #include "tsim.h"
 #include "gms/gms.h"
 #include "gms/init.h"
@@ -77,20 +78,6 @@ static void docked(void)
     gms_scenario_free(sc);
 }
 
-static char *slurp(const char *path)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f) return NULL;
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    rewind(f);
-    char *s = malloc((size_t)n + 1);
-    if (s && fread(s, 1, (size_t)n, f) != (size_t)n) n = 0;
-    if (s) s[n] = 0;
-    fclose(f);
-    return s;
-}
-
 /* print.txt marks every member of a stack "(docked)", the base too, and
  * gives the elapsed time from TimeIC; the log hook installed before the run
  * is back after it */
@@ -117,7 +104,7 @@ static void run_print(void)
     T_OK(fn == log_a && ctx == &tag);
     char path[1100];
     snprintf(path, sizeof path, "%s/print.txt", dir);
-    char *p = slurp(path);
+    char *p = t_read_file(path, NULL);
     T_OK(p != NULL);
     /* cycle 1: attached at the first cycle */
     const char *b1 = p ? strstr(p, "==== t = 16939373.440000 s (elapsed 0.040 s) ====") : NULL;
