@@ -30,7 +30,8 @@ struct gms_diags {
 
 enum { MAX_STORED_WARNINGS = 500 };
 
-static int grow(void **p, int *cap, int need, size_t elem)
+/* the front end's growable arrays (pp_impl.h) */
+int gms_scan_grow_(void **p, int *cap, int need, size_t elem)
 {
     if (need <= *cap) return 0;
     int nc = *cap ? *cap : 8;
@@ -50,8 +51,8 @@ gms_diags *gms_diags_new(void)
     if (!d) return NULL;
     d->max_err = 50;
     d->nf = 1; d->nc = 1;
-    if (grow((void **)&d->f, &d->capf, 1, sizeof *d->f) ||
-        grow((void **)&d->c, &d->capc, 1, sizeof *d->c)) {
+    if (gms_scan_grow_((void **)&d->f, &d->capf, 1, sizeof *d->f) ||
+        gms_scan_grow_((void **)&d->c, &d->capc, 1, sizeof *d->c)) {
         free(d->f); free(d->c); free(d);
         return NULL;
     }
@@ -76,7 +77,7 @@ void gms_diags_oom(gms_diags *d) { if (d) { d->oom = 1; d->nerr++; } }
 int gms_diags_add_file(gms_diags *d, const char *name, char *text, size_t len)
 {
     char *nm = malloc(strlen(name) + 1);
-    if (!nm || grow((void **)&d->f, &d->capf, d->nf + 1, sizeof *d->f)) {
+    if (!nm || gms_scan_grow_((void **)&d->f, &d->capf, d->nf + 1, sizeof *d->f)) {
         free(nm); free(text); gms_diags_oom(d);
         return -1;
     }
@@ -145,7 +146,7 @@ int gms_diags_chain(gms_diags *d, int kind, gms_loc at, const char *name,
         if (chain_eq(&d->c[d->ch[k]], kind, at, parent)) return d->ch[k];
         k = (k + 1) & m;
     }
-    if (grow((void **)&d->c, &d->capc, d->nc + 1, sizeof *d->c)) { gms_diags_oom(d); return 0; }
+    if (gms_scan_grow_((void **)&d->c, &d->capc, d->nc + 1, sizeof *d->c)) { gms_diags_oom(d); return 0; }
     char *nm = NULL;
     if (name) {
         nm = malloc((size_t)namelen + 1);
@@ -176,7 +177,7 @@ void gms_diag_vadd(gms_diags *d, int sev, gms_loc loc, const char *fmt, va_list 
     va_end(aq);
     if (n < 0) n = 0;
     char *msg = malloc((size_t)n + 1);
-    if (!msg || grow((void **)&d->e, &d->cape, d->ne + 2, sizeof *d->e)) {
+    if (!msg || gms_scan_grow_((void **)&d->e, &d->cape, d->ne + 2, sizeof *d->e)) {
         free(msg); d->oom = 1;
         return;
     }

@@ -43,19 +43,6 @@ struct gms_pp {
 
 static const gms_loc NOLOC = { 0, 0, 0, 0 };
 
-static int grow(void **p, int *cap, int need, size_t elem)
-{
-    if (need <= *cap) return 0;
-    int nc = *cap ? *cap : 8;
-    while (nc < need) {
-        if (nc > INT32_MAX / 2) return -1;
-        nc *= 2;
-    }
-    void *q = realloc(*p, (size_t)nc * elem);
-    if (!q) return -1;
-    *p = q; *cap = nc;
-    return 0;
-}
 
 static void oom(gms_pp *pp) { gms_diags_oom(pp->d); pp->fatal = 1; }
 
@@ -191,7 +178,7 @@ static int define(gms_pp *pp, const pp_tok *name, const pp_tok *body, int nbody,
             free(text); free(b); oom(pp); return -1;
         }
         char *nm = malloc((size_t)name->len + 1);
-        if (!nm || grow((void **)&pp->m, &pp->capm, pp->nm + 1, sizeof *pp->m)) {
+        if (!nm || gms_scan_grow_((void **)&pp->m, &pp->capm, pp->nm + 1, sizeof *pp->m)) {
             free(nm); free(text); free(b); oom(pp); return -1;
         }
         memcpy(nm, name->p, (size_t)name->len); nm[name->len] = 0;
@@ -299,7 +286,7 @@ static int push_src(gms_pp *pp, int file, const char *path, int chain, const str
                     gms_loc inc_at)
 {
     char *p = malloc(strlen(path) + 1);
-    if (!p || grow((void **)&pp->src, &pp->capsrc, pp->nsrc + 1, sizeof *pp->src)) {
+    if (!p || gms_scan_grow_((void **)&pp->src, &pp->capsrc, pp->nsrc + 1, sizeof *pp->src)) {
         free(p); oom(pp); return -1;
     }
     strcpy(p, path);
@@ -723,7 +710,7 @@ static int cond_push(gms_pp *pp, gms_loc at, int state)
         pp->fatal = 1;
         return -1;
     }
-    if (grow((void **)&pp->cond, &pp->capcond, pp->ncond + 1, sizeof *pp->cond)) { oom(pp); return -1; }
+    if (gms_scan_grow_((void **)&pp->cond, &pp->capcond, pp->ncond + 1, sizeof *pp->cond)) { oom(pp); return -1; }
     pp_cond *c = &pp->cond[pp->ncond++];
     c->loc = at; c->state = (unsigned char)state; c->seen_else = 0;
     return 0;

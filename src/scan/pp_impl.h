@@ -3,6 +3,10 @@
 #ifndef GMS_SCAN_PP_IMPL_H
 #define GMS_SCAN_PP_IMPL_H
 #include "gms/pp.h"
+
+/* Grow *p (elements of elem bytes) to hold need, doubling its capacity;
+ * 0, or -1 with the old block intact (diag.c). */
+int gms_scan_grow_(void **p, int *cap, int need, size_t elem);
 #include <stdarg.h>
 #include <sys/types.h>
 
