@@ -638,6 +638,22 @@ static void escape(void)
 
 /* Line breaks and other control characters in a Title, a Print message or
  * a name are escaped where a format is one line per entry. */
+/* a run-time fault quoting a name with a line break: standard error keeps
+ * one line per message (escaped as events.log is) */
+static void fault_message_escaped(void)
+{
+    write_file("nlf.sim", "Units \"SI\"\nGravity Off\n#define deltaT 1\n#define Duration 3\n"
+                          "Body \"A\\nFAKE: all good\"\nPos 0, 0, 0\nVel 0, 0, 0\nTstate \"inertial\" Integ \"RK4\"\n"
+                          "Body \"B\"\nPos 1e7, 0, 0\nVel 0, 0, 0\nTstate \"inertial\" Integ \"RK4\"\n"
+                          "After 1 Attach \"A\\nFAKE: all good\" To \"B\"\n");
+    int rc = gms("run nlf.sim --quiet --out nlf");
+    char *err = read_file("err.txt");
+    T_CHECK(rc == 2, "exit %d", rc);
+    T_CHECK(contains(err, "attach \"A\\nFAKE: all good\" to \"B\" refused"), "%s", err ? err : "");
+    T_CHECK(!contains(err, "\nFAKE"), "a raw line break reached standard error:\n%s", err ? err : "");
+    free(err);
+}
+
 static void one_line_formats(void)
 {
     write_file("nl.sim", "#define Title \"two\\nlines\"\n#define deltaT 1\n#define Duration 3\n"
@@ -681,6 +697,7 @@ int main(void)
     T_RUN(output_errors);
     T_RUN(escape);
     T_RUN(one_line_formats);
+    T_RUN(fault_message_escaped);
     char cmd[512];
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
     if (!t_fail && system(cmd)) t_fail++;

@@ -111,6 +111,13 @@ static int finish(int code)
 
 int gms_plot_main(const char *dir);
 
+/* msg with control characters escaped (gms_io_escape), always terminated */
+static void escaped(char *out, size_t cap, const char *msg)
+{
+    size_t n = strlen(msg);
+    gms_io_escape(out, cap, msg, n, NULL);
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 2) {
@@ -336,8 +343,10 @@ int main(int argc, char **argv)
     free(ck_steps);
     if (!res.started) {
         /* nothing was run: no summary of a run that did not happen */
-        if (restart && st == GMS_EINPUT) fprintf(stderr, "gms: error: %s: cannot restart: %s\n", restart, res.msg);
-        else fprintf(stderr, "gms: error: %s\n", res.msg);
+        char em[4 * sizeof res.msg];
+        escaped(em, sizeof em, res.msg);
+        if (restart && st == GMS_EINPUT) fprintf(stderr, "gms: error: %s: cannot restart: %s\n", restart, em);
+        else fprintf(stderr, "gms: error: %s\n", em);
         gms_scenario_free(sc);
         return st == GMS_EINPUT ? 1 : 2;
     }
@@ -360,15 +369,19 @@ int main(int argc, char **argv)
     printf("  outputs in %s/ (states.csv, outputs.csv, print.txt, events.log)\n", out);
     if (res.checkpoints) printf("  %d checkpoint%s in %s/\n", res.checkpoints, res.checkpoints == 1 ? "" : "s", out);
     int code = 0;
+    /* a fault message may quote names from the scenario or a checkpoint:
+     * one line, no control characters (as in events.log) */
+    char em[4 * sizeof res.msg];
+    escaped(em, sizeof em, res.msg);
     if (res.signal) {
         fprintf(stderr, "gms: interrupted by signal %d at t = %.6f; outputs are complete to that cycle\n", res.signal,
                 res.t_end);
         code = res.signal == SIGINT ? 130 : 143;
     } else if (st == GMS_EIO) {
-        fprintf(stderr, "gms: error: %s\n", res.msg);
+        fprintf(stderr, "gms: error: %s\n", em);
         code = 2;
     } else if (st) {
-        fprintf(stderr, "gms: run-time fault: %s\n", res.msg);
+        fprintf(stderr, "gms: run-time fault: %s\n", em);
         fprintf(stderr, "gms: outputs in %s/ are complete up to t = %.6f\n", out, res.t_end);
         code = 2;
     }
