@@ -46,9 +46,14 @@ $(BUILD)/public.syms: $(PUBHDR) tools/public-symbols.sh
 	@mkdir -p $(dir $@)
 	@sh tools/public-symbols.sh $(PUBHDR) > $@.tmp && mv $@.tmp $@
 
+# objcopy (binutils, which gcc itself depends on) makes the export list
+OBJCOPY ?= objcopy
+ifeq ($(shell command -v $(OBJCOPY) 2>/dev/null),)
+$(error $(OBJCOPY) not found: install the Debian package binutils (apt-get install binutils))
+endif
 $(BUILD)/libgms.o: $(OBJ) $(BUILD)/public.syms
 	@$(CC) -nostdlib -r -o $@.r $(OBJ)
-	@objcopy --keep-global-symbols=$(BUILD)/public.syms $@.r $@
+	@$(OBJCOPY) --keep-global-symbols=$(BUILD)/public.syms $@.r $@
 	@rm -f $@.r
 
 $(LIB): $(BUILD)/libgms.o

@@ -1,8 +1,10 @@
 #!/bin/sh
 # Installs the Debian packages the test suite needs, if they are missing:
-# clang's sanitizer and fuzzer runtimes (ASan+UBSan build, libFuzzer) and
-# gnuplot (gms plot).  Needs root for apt-get; otherwise it only reports.
-pkgs="libclang-rt-14-dev gnuplot-nox"
+# clang-14 and its sanitizer and fuzzer runtimes (ASan+UBSan build,
+# libFuzzer), binutils (objcopy for libgms.a's exports, nm for the symbol and
+# layer checks), valgrind (make memcheck) and gnuplot (gms plot).  Needs root
+# for apt-get; otherwise it only reports.
+pkgs="clang-14 libclang-rt-14-dev binutils valgrind gnuplot-nox"
 need=""
 for p in $pkgs; do dpkg -s "$p" >/dev/null 2>&1 || need="$need $p"; done
 [ -z "$need" ] && exit 0
