@@ -46,12 +46,11 @@ $(BUILD)/public.syms: $(PUBHDR) tools/public-symbols.sh
 	@mkdir -p $(dir $@)
 	@sh tools/public-symbols.sh $(PUBHDR) > $@.tmp && mv $@.tmp $@
 
-# objcopy (binutils, which gcc itself depends on) makes the export list
+# objcopy (binutils, which gcc itself depends on) makes the export list;
+# checked here, not at parse time, so `make test` can install it first
 OBJCOPY ?= objcopy
-ifeq ($(shell command -v $(OBJCOPY) 2>/dev/null),)
-$(error $(OBJCOPY) not found: install the Debian package binutils (apt-get install binutils))
-endif
 $(BUILD)/libgms.o: $(OBJ) $(BUILD)/public.syms
+	@command -v $(OBJCOPY) >/dev/null 2>&1 || { echo "$(OBJCOPY) not found: install the Debian package binutils (apt-get install binutils)" >&2; exit 1; }
 	@$(CC) -nostdlib -r -o $@.r $(OBJ)
 	@$(OBJCOPY) --keep-global-symbols=$(BUILD)/public.syms $@.r $@
 	@rm -f $@.r
