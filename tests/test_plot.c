@@ -216,6 +216,62 @@ static void hostile_names(void)
     for (int i = 0; i < NHOST; i++) T_CHECK(!exists(mark[i]), "body name %d ran a command: %s exists", i, mark[i]);
 }
 
+/* Names longer than any fixed buffer: two bodies whose 300-character names
+ * differ only at the end are two series, each one series over all its rows
+ * (a truncated copy made every row of a long name a new series, each with
+ * its own large buffer). */
+static void long_names(void)
+{
+    if (!need_gnuplot("long_names")) return;
+    static const char sim[] =
+        "#define Duration 30\nUnits \"SI\"\nFrame \"vb\"\n"
+        "Body \"VVV\"\nPos 7000000, 0, 0\nVel 0, 7546.05, 0\nTstate \"inertial\" Integ \"RK4\"\n"
+        "Rstate \"vb\" Integ \"RK4\"\nQuat \"inertial\" Integ \"RK4\"\n"
+        "Body \"TTT\"\nPos 7000000, -100, 0\nVel 0, 7546.05, 0.01\nTstate \"inertial\" Integ \"RK4\"\n";
+    write_file("long.sim", sim);
+    int rc = gms((const char *[]){"gms", "run", "long.sim", "--quiet", "--out", "lo", NULL}, NULL);
+    T_CHECK(rc == 0, "run of long.sim: exit %d", rc);
+    /* the same states.csv with 300-character names (longer than a run
+     * writes: a crafted or foreign file) */
+    char a[301], b[301];
+    memset(a, 'x', 299);
+    memcpy(b, a, 299);
+    a[299] = 'A', b[299] = 'B';
+    a[300] = b[300] = 0;
+    char *st = read_file("lo/states.csv");
+    T_OK(st != NULL);
+    if (!st) return;
+    char *out = malloc(strlen(st) * 80 + 1), *o = out;
+    for (const char *c = st; out && *c;) {
+        if (!strncmp(c, ",VVV,", 5) || !strncmp(c, ",TTT,", 5)) {
+            o += sprintf(o, ",%s,", c[1] == 'V' ? a : b);
+            c += 5;
+        } else {
+            *o++ = *c++;
+        }
+    }
+    if (out) *o = 0;
+    if (out) write_file("lo/states.csv", out);
+    free(out);
+    free(st);
+    char ev[400], et[400];
+    snprintf(ev, sizeof ev, "PLOT_VEHICLE=%s", a);
+    snprintf(et, sizeof et, "PLOT_TARGET=%s", b);
+    remove_pngs("lo");
+    rc = gms((const char *[]){"gms", "plot", "lo", NULL}, (const char *[]){ev, et, NULL});
+    char *err = read_file("err.txt");
+    T_CHECK(rc == 0, "plot: exit %d\n%s", rc, err ? err : "");
+    T_CHECK(!contains(err, "no vehicle/target pair"), "the pair is found by its full names:\n%s", err ? err : "");
+    free(err);
+    check_pngs("lo", "long names");
+    /* one row of the pair per sample (31 samples at LogDT 1 s over 30 s) */
+    char *rel = read_file("lo/plot_rel.dat");
+    int rows = 0;
+    for (const char *c = rel; c && *c; c++) rows += *c == '\n';
+    T_CHECK(rows >= 31 && rows <= 33, "plot_rel.dat has %d lines", rows);
+    free(rel);
+}
+
 /* Output directories whose paths are shell code: `gms plot` must not pass
  * them through a shell. */
 static void hostile_paths(void)
@@ -305,6 +361,7 @@ int main(void)
     gnuplot_ok = have_gnuplot();
     T_RUN(plots);
     T_RUN(hostile_names);
+    T_RUN(long_names);
     T_RUN(hostile_paths);
     T_RUN(no_gnuplot);
     T_RUN(failing_gnuplot);

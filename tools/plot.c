@@ -99,8 +99,12 @@ static int csv_fields(char *line, char ***fp, int *fcap)
     return n;
 }
 
+/* at most this many bodies in one states.csv: a crafted file cannot make
+ * the plot allocate without bound (memory grows with the file's size) */
+#define MAX_SERIES 65536
+
 typedef struct series {
-    char name[256];
+    char *name;      /* in full: a truncated copy would split one body */
     int rot, n, cap;
     double *t, *s;   /* s: 13 values per row */
 } series;
@@ -108,6 +112,7 @@ typedef struct series {
 static void free_series(series *S, int ns)
 {
     for (int i = 0; i < ns; i++) {
+        free(S[i].name);
         free(S[i].t);
         free(S[i].s);
     }
@@ -131,20 +136,24 @@ static int load_states(const char *path, series **out, int *nout)
         int k = 0;
         while (k < ns && strcmp(S[k].name, fl[1])) k++;
         if (k == ns) {
-            series *T = realloc(S, (size_t)(ns + 1) * sizeof *S);
+            series *T = ns < MAX_SERIES ? realloc(S, (size_t)(ns + 1) * sizeof *S) : NULL;
             if (!T) {
                 rc = -1;
                 break;
             }
             S = T;
             memset(&S[ns], 0, sizeof S[ns]);
-            snprintf(S[ns].name, sizeof S[ns].name, "%s", fl[1]);
+            S[ns].name = strdup(fl[1]);
+            if (!S[ns].name) {
+                rc = -1;
+                break;
+            }
             ns++;
         }
         series *s = &S[k];
         if (!*fl[2]) continue;   /* no translational state */
         if (s->n == s->cap) {
-            int nc = s->cap ? 2 * s->cap : 1024;
+            int nc = s->cap ? 2 * s->cap : 16;
             double *t = realloc(s->t, (size_t)nc * sizeof *t);
             if (t) s->t = t;
             double *v = t ? realloc(s->s, (size_t)nc * 13 * sizeof *v) : NULL;
