@@ -166,8 +166,53 @@ static void mutated_section8(void)
     g_file = NULL;
 }
 
+/* Found by review: the propagation order read with the count of an item
+ * of another kind (bytes) overflowed the order array.  Each targeted
+ * change is refused with a message. */
+static void targeted(void)
+{
+    size_t n = 0;
+    uint8_t hash[GMS_HASH_SIZE];
+    uint8_t *orig = checkpoint(7, &n, hash);
+    if (!orig) return;
+    size_t p = 0;
+    for (size_t i = 0; i + 4 < n; i++)
+        if (!memcmp(orig + i, "SCHD", 4)) {
+            p = i - 1;   /* the section item's kind byte */
+            break;
+        }
+    T_CHECK(p > 0, "no SCHD section");
+    /* the first item of SCHD: kind byte, then its u64 count (section item:
+     * kind 1, tag 4, version 4, length 8) */
+    size_t it = p + 17;
+    T_CHECK(orig[it] == GMS_CKPT_I32S, "first SCHD item is kind %d", orig[it]);
+    uint64_t cnt = 0;
+    for (int k = 0; k < 8; k++) cnt |= (uint64_t)orig[it + 1 + k] << (8 * k);
+    uint8_t *f = malloc(n);
+    for (int v = 0; f && v < 2; v++) {
+        memcpy(f, orig, n);
+        /* v 0: the same bytes as a byte string; v 1: a longer list of ints
+         * is impossible without moving bytes, so a count past the section */
+        f[it] = v == 0 ? GMS_CKPT_BYTES : GMS_CKPT_I32S;
+        uint64_t m = v == 0 ? 4 * cnt : cnt + 1000;
+        for (int k = 0; k < 8; k++) f[it + 1 + k] = (uint8_t)(m >> (8 * k));
+        reseal(f, n);
+        gms_scenario *sc = load();
+        if (!sc) break;
+        gms_ckpt_reader *r = gms_ckpt_reader_open(f, n);
+        int rc = r && !gms_ckpt_reader_error(r) ? gms_sim_restore(gms_scenario_sim(sc), r) : -1;
+        T_CHECK(rc != 0, "variant %d restored", v);
+        T_CHECK(r && (gms_ckpt_reader_error(r) || gms_sim_error(gms_scenario_sim(sc))[0]), "variant %d: no message", v);
+        gms_ckpt_reader_free(r);
+        gms_scenario_free(sc);
+    }
+    free(f);
+    free(orig);
+}
+
 int main(void)
 {
+    T_RUN(targeted);
     T_RUN(mutated_restores);
     T_RUN(mutated_section8);
     T_END();

@@ -409,9 +409,12 @@ static void restore_xforms(rd *d)
         gms_ckpt_get_u64s(r, u, XF_NU);
         if (!ok(d)) break;
         if (x >= fr->nxf) {
-            /* appended at run time: derived, between known frames */
-            if (!in(iv[0], 0, nf - 1) || !in(iv[1], 0, nf - 1) || iv[0] == iv[1] ||
-                gms_xform_lookup(sim, iv[0], iv[1]) < 0 || x >= fr->nxf) {
+            /* appended at run time: derived, between known frames, or the
+             * identity (frames -1, -1), made by the first lookup of a frame
+             * from itself */
+            int ident = iv[0] == -1 && iv[1] == -1;
+            if ((!ident && (!in(iv[0], 0, nf - 1) || !in(iv[1], 0, nf - 1) || iv[0] == iv[1])) ||
+                gms_xform_lookup(sim, ident ? 0 : iv[0], ident ? 0 : iv[1]) < 0 || x >= fr->nxf) {
                 refuse(d, "transform %d (appended during the run) cannot be made again", x);
                 break;
             }
@@ -511,8 +514,13 @@ static void restore_comps(rd *d)
         gms_ckpt_get_str_ref(r, &s, &sn);
         if (!ok(d)) break;
         const char *name = c->name >= 0 ? bd->comp_names.name[c->name] : "";
-        if (k < n0 && (iv[0] != c->type || frame != c->frame || strlen(name) != sn || memcmp(name, s, sn))) {
+        if (k < n0 && (iv[0] != c->type || frame != c->frame || iv[3] != c->is_root || iv[4] != c->body ||
+                       strlen(name) != sn || memcmp(name, s, sn))) {
             refuse(d, "component %d is another one", k);
+            break;
+        }
+        if (k >= n0 && iv[3] != 0) {   /* summation elements are all made at link */
+            refuse(d, "component %d (allocated during the run) claims to be a summation element", k);
             break;
         }
         if (!in(iv[0], GMS_COMP_MASS, GMS_COMP_MOMENT) || !in(frame, 0, nf - 1) || !in(iv[1], -1, n - 1) ||
@@ -578,15 +586,27 @@ static void restore_stacks(rd *d)
                    in(cp->hist_base, -GMS_RING, d->step) &&
                    cp->tslot == sim->st->ntslot + c && (cp->rslot == -1 || cp->rslot == sim->st->nrslot + c) &&
                    in(cp->tmethod, 0, M) && in(cp->wmethod, 0, M) && in(cp->qmethod, 0, M);
-        for (int k = 0; good && k < cp->n; k++)
+        int lead_in = 0, carrier_in = cp->carrier < 0;
+        for (int k = 0; good && k < cp->n; k++) {
             good = in(cp->member[k], 0, nb - 1) && sim->body[cp->member[k]].composite == c &&
                    sim->bd->lk[cp->member[k]].tslot >= 0 && in(cp->parent0[k], -2, nb - 1);
-        if (!good) refuse(d, "docked stack %d is inconsistent", c);
+            for (int j = 0; good && j < k; j++) good = cp->member[j] != cp->member[k];   /* no body twice */
+            lead_in |= good && cp->member[k] == cp->lead;
+            carrier_in |= good && cp->member[k] == cp->carrier;
+        }
+        if (!good || !lead_in || !carrier_in) refuse(d, "docked stack %d is inconsistent", c);
     }
     gms_ckpt_close_section(r);
     for (int b = 0; b < nb && ok(d); b++) {
         int c = sim->body[b].composite;
-        if (c >= 0 && !bd->stack[c].in_use) refuse(d, "body %d is in a docked stack not in use", b);
+        if (c < 0) continue;
+        if (!bd->stack[c].in_use) {
+            refuse(d, "body %d is in a docked stack not in use", b);
+            break;
+        }
+        int listed = 0;   /* and that stack lists it */
+        for (int k = 0; k < bd->stack[c].n; k++) listed |= bd->stack[c].member[k] == b;
+        if (!listed) refuse(d, "body %d claims docked stack %d, which does not list it", b, c);
     }
 }
 
@@ -598,8 +618,9 @@ static void restore_sched(rd *d)
     const int nb = sim->nbody, M = GMS_INTEG_COUNT - 1;
     gms_ckpt_open_section(r, "SCHD", 1, NULL);
     gms_ckpt_item it;
-    if (!gms_ckpt_peek(r, &it) && it.kind == GMS_CKPT_I32S && it.count > (uint64_t)nb)
-        refuse(d, "a propagation order of %llu bodies", (unsigned long long)it.count);
+    /* the order array holds nbody entries: check kind and count before reading into it */
+    if (gms_ckpt_peek(r, &it) || it.kind != GMS_CKPT_I32S || it.count > (uint64_t)nb)
+        refuse(d, "a propagation order that is not a list of at most %d bodies", nb);
     if (ok(d)) {
         size_t n = (size_t)it.count;
         if (!gms_ckpt_get_i32s(r, ex->order, n)) ex->norder = (int)n;
