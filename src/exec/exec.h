@@ -12,9 +12,10 @@
  *   gms_model.data            [nmodel] each model's private state (its class
  *                             says what to save)
  *   gms_event.fired, was_true [nevent]
- *   (the scheduler's order, runs and particle flags are derived: rebuilt
- *    from the body state whenever sim->bd->order_dirty is set, which a
- *    restore sets) */
+ *   order[norder], fast[nbody], runs[nrun] (with hist_ready): the scheduler,
+ *                             regrouped when sim->bd->order_dirty is set; saved
+ *                             as it stands, since a body leaving the particle
+ *                             path is cleared only if its flag was set */
 #ifndef GMS_EXEC_H
 #define GMS_EXEC_H
 #include "integ/integ.h"
@@ -42,7 +43,7 @@ struct gms_exec {
     int nevent, event_cap;
     struct gms_qblock *qblocks;       /* named body quantities, refreshed each cycle */
     double qty_time, qty_elapsed;     /* "sim".time, "sim".elapsed */
-    /* the scheduler: derived from the state, rebuilt when bd->order_dirty */
+    /* the scheduler: regrouped when bd->order_dirty; state (saved as is) */
     int *order, norder;       /* [nbody] propagation order (children before parent) */
     gms_prun *runs;           /* [nbody] */
     int nrun;
