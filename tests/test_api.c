@@ -377,8 +377,35 @@ static void test_class4_no_value(void)
     gms_sim_destroy(sim);
 }
 
+/* Attaching a body to one of its descendants is refused before any stack
+ * is touched: the failed attach leaves no half-built stack, and a valid
+ * attach afterwards works (found by review: the relink failed after the
+ * stack had taken the member). */
+static void test_attach_to_descendant(void)
+{
+    gms_sim *sim = gms_sim_create();
+    int fa, fb;
+    T_OK(gms_gravity_set(sim, 0, 0, 1, 1) == 0);
+    int a = point_body(sim, "A", 10, &fa), b = point_body(sim, "B", 5, &fb);
+    T_OK(a >= 0 && b >= 0 && gms_body_relink(sim, b, a) == 0);
+    T_CHECK(gms_sim_link(sim) == 0, "%s", gms_sim_error(sim));
+    T_CHECK(gms_body_attach(sim, a, b) != 0, "attach of A to its child B accepted");
+    T_CHECK(has(gms_sim_error(sim), "own ancestor"), "%s", gms_sim_error(sim));
+    T_OK(gms_body_attached_to(sim, a) == -1 && gms_body_attached_to(sim, b) == -1);
+    T_OK(!gms_body_docked(sim, a) && !gms_body_docked(sim, b));
+    T_OK(gms_body_parent(sim, b) == a && gms_body_parent(sim, a) == GMS_ROOT);
+    T_CHECK(gms_sim_step(sim) == 0, "%s", gms_sim_error(sim));
+    T_CHECK(gms_body_attach(sim, b, a) == 0, "%s", gms_sim_error(sim));
+    T_OK(gms_body_attached_to(sim, b) == a && gms_body_docked(sim, a) && gms_body_docked(sim, b));
+    for (int i = 0; i < 3; i++) T_CHECK(gms_sim_step(sim) == 0, "%s", gms_sim_error(sim));
+    T_CHECK(gms_body_detach(sim, b) == 0, "%s", gms_sim_error(sim));
+    T_OK(!gms_body_docked(sim, a) && !gms_body_docked(sim, b));
+    gms_sim_destroy(sim);
+}
+
 int main(void)
 {
+    T_RUN(test_attach_to_descendant);
     T_RUN(test_comp_unlink);
     T_RUN(test_mass_unlink);
     T_RUN(test_type_refusal);

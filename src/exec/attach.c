@@ -194,6 +194,11 @@ int gms_body_attach(gms_sim *sim, int a, int b)
     if (ba_k->rslot >= 0 && bb_k->rslot >= 0 && ba_c->qframe != bb_c->qframe)
         return gms_err_(sim, GMS_EINPUT, "attach \"%s\" to \"%s\": quaternion frames differ",
                         gms_body_name(sim, a), gms_body_name(sim, b));
+    /* refuse before any stack changes: a relink that fails after them
+     * would leave a half-built stack */
+    for (int p = b, n = 0; p >= 0; p = sim->body[p].parent, n++)
+        if (p == a || n > sim->nbody)
+            return gms_err_(sim, GMS_EINPUT, "body \"%s\" would become its own ancestor", gms_body_name(sim, a));
     int ci = bb->composite;
     if (ci < 0) {
         ci = alloc_composite(sim);
