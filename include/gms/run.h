@@ -45,13 +45,18 @@ typedef struct gms_run_opts {
     const char *scenario;
     /* Continue a run from a checkpoint: sim must be built and linked from
      * the same configuration and not yet stepped.  gms_run refuses a file
-     * written for another configuration hash (when config_hash is given)
-     * or other sample intervals, restores the state (gms_sim_restore) and
+     * written for another configuration hash (when config_hash is given),
+     * by another gms version (metadata gms_version) or for other sample
+     * intervals, restores the state (gms_sim_restore) and
      * writes the outputs from the cycle after the checkpoint's on: each
      * file starts with its header lines (states.csv, outputs.csv: the
      * column names; print.txt: the title), then exactly the bytes the
      * uninterrupted run wrote after the checkpoint was taken. */
     gms_ckpt_reader *restart;
+    /* the file restart was read from (NULL: not known).  A restart whose
+     * outdir is the directory holding that file is refused before anything
+     * is written: it would overwrite the outputs the checkpoint continues. */
+    const char *restart_path;
 } gms_run_opts;
 
 typedef struct gms_run_result {

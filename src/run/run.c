@@ -441,6 +441,34 @@ static int mkdir_p(const char *dir, char *msg, size_t msgn)
     return 0;
 }
 
+/* 1 if dir exists and is the directory holding the file path */
+static int dir_holds(const char *dir, const char *path)
+{
+    const char *sl = strrchr(path, '/');
+    size_t n = sl ? (sl == path ? 1 : (size_t)(sl - path)) : 1;
+    char *pd = malloc(n + 1);
+    if (!pd) return 0;
+    if (sl) memcpy(pd, path, n);
+    else pd[0] = '.';
+    pd[n] = 0;
+    struct stat a, b;
+    int same = stat(dir, &a) == 0 && stat(pd, &b) == 0 && a.st_dev == b.st_dev && a.st_ino == b.st_ino;
+    free(pd);
+    return same;
+}
+
+/* the bytes text_line(c, ch, "", s, "\n") writes */
+static size_t text_line_len(const char *s)
+{
+    char tmp[256];
+    size_t len = strlen(s), off = 0, used, k = 1;
+    while (off < len) {
+        k += gms_io_escape(tmp, sizeof tmp, s + off, len - off, &used);
+        off += used;
+    }
+    return k;
+}
+
 /* Steps in the interval dt (rounded half away from zero, at least 1), or
  * INT64_MAX ("never again") when dt/h exceeds what a step count holds. */
 static int64_t interval_steps(double dt, double h)
@@ -593,7 +621,25 @@ static int ckpt_restore(run_ctx *c, int64_t nstop, uint64_t pos[4], gms_run_resu
     gms_ckpt_reader *r = c->o->restart;
     const gms_ckpt_header *h = gms_ckpt_reader_header(r);
     if (gms_ckpt_reader_error(r)) goto bad;
-    if (c->o->config_hash && gms_ckpt_reader_check_config(r, c->o->config_hash)) goto bad;
+    /* the state layout and the arithmetic may change between versions */
+    const char *ver = gms_ckpt_reader_meta(r, "gms_version");
+    if (!ver || strcmp(ver, GMS_VERSION)) {
+        snprintf(res->msg, sizeof res->msg,
+                 "written by gms %.64s, this is gms %s; byte-identical continuation is only promised for the same "
+                 "version",
+                 ver ? ver : "(no version recorded)", GMS_VERSION);
+        return GMS_EINPUT;
+    }
+    if (c->o->config_hash && memcmp(h->config_hash, c->o->config_hash, GMS_HASH_SIZE)) {
+        /* the hash covers the scenario text, its includes and the -D's
+         * (tools/gms.c); no data files are read */
+        char a[2 * GMS_HASH_SIZE + 1], b[2 * GMS_HASH_SIZE + 1];
+        snprintf(res->msg, sizeof res->msg,
+                 "written for configuration %s, but this one hashes to %s (the scenario, an included file or a -D "
+                 "differs)",
+                 gms_hash_hex(h->config_hash, a), gms_hash_hex(c->o->config_hash, b));
+        return GMS_EINPUT;
+    }
     if (gms_sim_step_count(sim) != 0) {
         snprintf(res->msg, sizeof res->msg, "restart into a simulation that has already run %" PRId64 " cycles",
                  gms_sim_step_count(sim));
@@ -680,6 +726,13 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
     c.logk = logk;
     c.prtk = prtk;
     uint64_t rpos[4] = {0, 0, 0, 0};
+    if (o->restart && o->restart_path && dir_holds(o->outdir, o->restart_path)) {
+        snprintf(res->msg, sizeof res->msg,
+                 "the output directory %.400s holds the checkpoint: the restart would overwrite the outputs it "
+                 "continues (give another output directory, --out)",
+                 o->outdir);
+        return res->status = GMS_EINPUT;
+    }
     if (o->restart && (st = ckpt_restore(&c, nstop, rpos, res))) return res->status = st;
     res->t_start = gms_sim_time(sim);
     res->t_end = res->t_start;
@@ -703,11 +756,6 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
         }
         gms_ckpt_writer_reset(c.ckw);
     }
-    if (mkdir_p(o->outdir, res->msg, sizeof res->msg)) {
-        ctx_free(&c);
-        return res->status = GMS_EIO;
-    }
-
     /* every buffer is sized here, from the scenario: nothing in the loop
      * allocates, and nothing the bounds allow is cut */
     char *hdr = NULL;
@@ -717,6 +765,31 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
     if (st) {
         ctx_free(&c);
         return res->status = st;
+    }
+    static const char header[] = "time,body,x,y,z,vx,vy,vz,q0,q1,q2,q3,wx,wy,wz\n";
+    const char *title = o->title ? o->title : "gms run";
+    /* the header lines each file starts with, in out_files order */
+    const uint64_t hn[4] = {sizeof header - 1, hdr_n, 0, text_line_len(title)};
+    if (o->restart) {
+        /* a restart continues after the headers: positions inside them are
+         * not a run's, refused before anything is created */
+        for (int i = 0; i < 4; i++) {
+            if (hn[i] > rpos[i]) {
+                snprintf(res->msg, sizeof res->msg,
+                         "%s: the checkpoint says the run had written %" PRIu64
+                         " bytes, fewer than its header lines (%" PRIu64 ")",
+                         out_files[i], rpos[i], hn[i]);
+                free(hdr);
+                ctx_free(&c);
+                return res->status = GMS_EINPUT;
+            }
+            c.base[i] = (int64_t)(rpos[i] - hn[i]);
+        }
+    }
+    if (mkdir_p(o->outdir, res->msg, sizeof res->msg)) {
+        free(hdr);
+        ctx_free(&c);
+        return res->status = GMS_EIO;
     }
     size_t namemax = 0;
     for (int b = 0; b < c.nbody; b++) {
@@ -765,24 +838,23 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
     gms_sim_get_log(sim, &old_log, &old_ctx);
     gms_sim_set_log(sim, on_log, &c);
 
-    static const char header[] = "time,body,x,y,z,vx,vy,vz,q0,q1,q2,q3,wx,wy,wz\n";
     int rc = gms_io_text(c.io, c.ch_states, header, sizeof header - 1);
-    if (!rc) rc = text_line(&c, c.ch_print, "", o->title ? o->title : "gms run", "\n");
+    if (!rc) rc = text_line(&c, c.ch_print, "", title, "\n");
     if (!rc) rc = gms_io_text(c.io, c.ch_outputs, hdr, hdr_n);
     free(hdr);
     if (o->restart) {
         /* the cycle of the checkpoint was sampled and printed before it was
-         * taken: this run continues after it, and its positions are those
-         * of the uninterrupted run's files less the headers just written */
+         * taken: this run continues after it, and its positions (c.base)
+         * are those of the uninterrupted run's files less the headers just
+         * written, whose sizes were counted before */
         for (int i = 0; i < 4 && !rc; i++) {
-            uint64_t hn;
-            rc = gms_io_position(c.io, ckpt_channel(&c, i), &hn);
-            if (!rc && hn > rpos[i]) {
-                snprintf(res->msg, sizeof res->msg, "%s: the checkpoint says the run had written %" PRIu64
-                         " bytes, fewer than its header lines (%" PRIu64 ")", out_files[i], rpos[i], hn);
-                res->status = GMS_EINPUT;
+            uint64_t p;
+            rc = gms_io_position(c.io, ckpt_channel(&c, i), &p);
+            if (!rc && p != hn[i]) {
+                snprintf(res->msg, sizeof res->msg, "%s: header of %" PRIu64 " bytes, counted %" PRIu64,
+                         out_files[i], p, hn[i]);
+                res->status = GMS_EIO;
             }
-            c.base[i] = (int64_t)(rpos[i] - hn);
         }
     } else if (fault0) {
         /* a non-finite output at TimeIC: no sample holds it */
@@ -816,7 +888,10 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
         k = gms_sim_step_count(sim);
         good = k;
         int stop = gms_sim_stop_requested(sim);
-        int last = k == nstop || stop || (o->interrupt && *o->interrupt);
+        /* read once: a signal after this read stops the next cycle, so the
+         * cycle that breaks is always the one sampled as the last */
+        int sig = o->interrupt ? (int)*o->interrupt : 0;
+        int last = k == nstop || stop || sig;
         if ((k % logk == 0 || last) && sample(&c)) {
             snprintf(res->msg, sizeof res->msg, "%s", gms_io_error(c.io));
             res->status = GMS_EIO;
@@ -831,8 +906,8 @@ int gms_run(gms_sim *sim, const gms_run_opts *o, gms_run_result *res)
             res->status = st;
             break;
         }
-        if (o->interrupt && *o->interrupt) {
-            res->signal = (int)*o->interrupt;
+        if (sig) {
+            res->signal = sig;
             break;
         }
         if (stop) break;
