@@ -47,11 +47,15 @@ int gms_stack_advance_(gms_sim *sim, int b, double t, double h)
     gms_prop p;
     gms_prop_stack_(sim, ci, &p);
     int rc;
-    int multi = c->tmethod == GMS_INTEG_COWELL || (c->rslot >= 0 && (c->wmethod == GMS_INTEG_COWELL ||
-                                                                    c->qmethod == GMS_INTEG_COWELL));
-    if (multi && sim->step - c->hist_base + 1 < GMS_COWELL_K) {
+    /* the longest history any of its methods needs (the method table says) */
+    int need = gms_integ_history_(c->tmethod);
+    if (c->rslot >= 0) {
+        if (gms_integ_history_(c->wmethod) > need) need = gms_integ_history_(c->wmethod);
+        if (gms_integ_history_(c->qmethod) > need) need = gms_integ_history_(c->qmethod);
+    }
+    if (need && sim->step - c->hist_base + 1 < need) {
         if ((rc = gms_integ_start_prop_(sim, &p))) return rc;
-        c->hist_base = sim->step - (GMS_COWELL_K - 1);
+        c->hist_base = sim->step - (need - 1);
     }
     double *T1 = TR(sim, GMS_RING - 1, c->tslot);
     double *R1 = c->rslot >= 0 ? RR(sim, GMS_RING - 1, c->rslot) : NULL;

@@ -156,7 +156,7 @@ int gms_integ_fast_run_(gms_sim *sim, gms_prun *run, double t, double h)
     const int m = run->tmethod;
     fast_field f;
     gms_fast_field_init_(&f, sim, gon);
-    if (m == GMS_INTEG_COWELL && !run->hist_ready) {
+    if (gms_methods_[m]->multistep && !run->hist_ready) {
         /* histories are checked once per run, not per body-step */
         int rc = fast_start_run(sim, &f, run);
         if (rc) return rc;

@@ -43,6 +43,7 @@ int gms_integ_find(const char *name)
 
 const char *gms_integ_name(int m) { return (m >= 0 && m < GMS_INTEG_COUNT) ? gms_methods_[m]->name : "none"; }
 int gms_integ_order(int m) { return (m >= 0 && m < GMS_INTEG_COUNT) ? gms_methods_[m]->order : 0; }
+int gms_integ_history_(int m) { return (m >= 0 && m < GMS_INTEG_COUNT) ? gms_methods_[m]->multistep : 0; }
 
 /* ---------------------------------------------------- one body */
 int gms_integ_needs_history_(const gms_sim *sim, int b)

@@ -78,6 +78,8 @@ void gms_prop_stack_(gms_sim *sim, int stack, gms_prop *p);
 int  gms_integ_advance_(gms_sim *sim, const gms_prop *p, double t, double h, double *outT, double *outR,
                         int use_hist);
 /* fill ring[1..GMS_COWELL_K-1] by integrating backwards from ring[0] */
+/* history points method m needs (0: a one-step method) */
+int  gms_integ_history_(int m);
 int  gms_integ_start_prop_(gms_sim *sim, const gms_prop *p);
 int  gms_integ_start_(gms_sim *sim, int body);
 /* the body's methods need a history */
