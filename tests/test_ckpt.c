@@ -471,6 +471,15 @@ static void refusals(void)
             ck);
     /* a run that ends before the checkpoint */
     refused("--duration", "after the end of this run", "run '%s' --quiet --out r --duration 50 --restart %s", file, ck);
+    /* into the checkpoint's own directory: refused, its files untouched */
+    char bp[1024];
+    snprintf(bp, sizeof bp, "%s/base/states.csv", dir);
+    buf b0 = slurp(bp);
+    refused("into the checkpoint's directory", "holds the checkpoint", "run '%s' --quiet --out base --restart %s", file, ck);
+    buf b1 = slurp(bp);
+    T_CHECK(b0.p && b1.p && b0.n == b1.n && !memcmp(b0.p, b1.p, b0.n), "a refused restart changed base/states.csv");
+    free(b0.p);
+    free(b1.p);
     /* truncated, corrupted, foreign, missing */
     char full[1024];
     snprintf(full, sizeof full, "%s/%s", dir, ck);

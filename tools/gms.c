@@ -332,6 +332,7 @@ int main(int argc, char **argv)
     o.config_hash = hash;
     o.scenario = file ? file : "rendezvous.sim";
     o.restart = ckr;
+    o.restart_path = restart;
     int tty = isatty(2) && !quiet;
     if (tty) o.progress = on_progress;
     gms_run_result res;

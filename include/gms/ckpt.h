@@ -71,7 +71,7 @@
 
 /* SHA-256 (FIPS 180-4), incremental.  The configuration hash of a run is
  * taken over the preprocessed scenario text, every included file, every -D
- * and every data file read, each added with gms_hash_part so that the
+ * each added with gms_hash_part so that the
  * boundaries between parts count. */
 typedef struct gms_hash {
     uint32_t h[8];

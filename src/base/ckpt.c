@@ -753,7 +753,7 @@ int gms_ckpt_reader_check_config(gms_ckpt_reader *r, const uint8_t expected[GMS_
     if (memcmp(r->hdr.config_hash, expected, GMS_HASH_SIZE) == 0) return 0;
     char a[2 * GMS_HASH_SIZE + 1], b[2 * GMS_HASH_SIZE + 1];
     return rfail(r, "written for configuration %s, but this one hashes to %s (the scenario, "
-                    "an included file, a -D or a data file differs)",
+                    "an included file or a -D differs)",
                  gms_hash_hex(r->hdr.config_hash, a), gms_hash_hex(expected, b));
 }
 
