@@ -264,6 +264,9 @@ struct gms_ckpt_writer;
 struct gms_ckpt_reader;
 typedef struct gms_model gms_model;
 
+/* the outputs a model class may have: fewer than this many (see outputs) */
+#define GMS_MODEL_OUTPUT_MAX 256
+
 /* A model class: one table entry.  Every function receives the instance;
  * the executive knows nothing else of it. */
 typedef struct gms_model_class {
@@ -291,7 +294,9 @@ typedef struct gms_model_class {
     /* Input / Output: take inputs from / put outputs into the buffers */
     int (*input)(gms_model *m);
     int (*output)(gms_model *m);
-    /* named outputs: count and the i-th name; value pointers via outputs() */
+    /* named outputs: fills at most max names and value pointers, returns
+     * the count.  Callers pass max = GMS_MODEL_OUTPUT_MAX; a class giving
+     * that many or more (so some may have been cut) is refused at link. */
     int (*outputs)(gms_model *m, const char **names, const double **values, int max);
     /* Command: a run-time parameter change `Set "inst" key value` */
     int (*command)(gms_model *m, const char *key, double value);

@@ -82,9 +82,15 @@ const double *gms_sim_quantity(gms_sim *sim, const char *object, const char *fie
     int m = gms_model_find(sim, object);
     if (m >= 0) {
         gms_model *md = sim->model[m];
-        const char *names[128];
-        const double *vals[128];
-        int n = md->cls->outputs ? md->cls->outputs(md, names, vals, 128) : 0;
+        const char *names[GMS_MODEL_OUTPUT_MAX];
+        const double *vals[GMS_MODEL_OUTPUT_MAX];
+        int n = md->cls->outputs ? md->cls->outputs(md, names, vals, GMS_MODEL_OUTPUT_MAX) : 0;
+        /* a full table may have been cut: the name might be past it */
+        if (n >= GMS_MODEL_OUTPUT_MAX) {
+            gms_err_(sim, GMS_EINPUT, "model \"%s\" (%s) has %d or more outputs; at most %d are supported", object,
+                     md->cls->keyword, GMS_MODEL_OUTPUT_MAX, GMS_MODEL_OUTPUT_MAX - 1);
+            return NULL;
+        }
         for (int i = 0; i < n; i++)
             if (strcasecmp(names[i], field) == 0) return vals[i];
         char list[512] = "";

@@ -83,6 +83,7 @@
 #include "gms/gms.h"
 #include "gms/models.h"
 #include "gms/ckpt.h"
+#include <limits.h>
 #include <math.h>
 #include <string.h>
 
@@ -215,6 +216,18 @@ static int index_param(gms_model *m, const char *name, int *v)
     return 0;
 }
 
+/* a count or a mode: a whole number in [lo, hi] (checked before any
+ * conversion, so a fraction is refused rather than cut) */
+static int int_param(gms_model *m, const char *name, int *v, int lo, int hi)
+{
+    double x = *v;
+    int rc = param(m, name, &x, lo, hi, 1);
+    if (rc) return rc;
+    if (x != floor(x)) return gms_model_error(m, GMS_EINPUT, "parameter %s must be a whole number, got %g", name, x);
+    *v = (int)x;
+    return 0;
+}
+
 static int dap_link(gms_model *m)
 {
     orbdap *d = gms_model_data(m);
@@ -249,21 +262,20 @@ static int dap_link(gms_model *m)
         snprintf(nm, sizeof nm, "DAP_alpha_pri_%s", ax[i]);
         if (!rc) rc = param(m, nm, &d->alpha[1][i], 1e-6, 100, DEG);
     }
-    double v;
     if (!rc) rc = param(m, "DAP_cycle", &d->cycle, 1e-6, 10, 1);
     if (!rc) rc = param(m, "DAP_vernier_rate_max", &d->vmax, 0, 100, DEG);
     if (!rc) rc = param(m, "DAP_maneuver_rate", &d->wman, 0.001, 10, DEG);
     if (!rc) rc = param(m, "DAP_track_rate_tau", &d->track_tau, 0, 1e6, 1);
-    v = d->nrot[0];
-    if (!rc && !(rc = param(m, "DAP_rot_jets_vernier", &v, 1, MAXSET, 1))) d->nrot[0] = (int)v;
-    v = d->nrot[1];
-    if (!rc && !(rc = param(m, "DAP_rot_jets_primary", &v, 1, MAXSET, 1))) d->nrot[1] = (int)v;
-    v = d->ntrans;
-    if (!rc && !(rc = param(m, "DAP_trans_jets", &v, 1, MAXSET, 1))) d->ntrans = (int)v;
-    v = d->mode0;
-    if (!rc && !(rc = param(m, "DAP_mode", &v, 0, 3, 1))) d->mode0 = (int)v;
+    if (!rc) rc = int_param(m, "DAP_rot_jets_vernier", &d->nrot[0], 1, MAXSET);
+    if (!rc) rc = int_param(m, "DAP_rot_jets_primary", &d->nrot[1], 1, MAXSET);
+    if (!rc) rc = int_param(m, "DAP_trans_jets", &d->ntrans, 1, MAXSET);
+    if (!rc) rc = int_param(m, "DAP_mode", &d->mode0, 0, 3);
     if (rc) return rc;
     double h = gms_sim_dt(sim);
+    /* a cycle multiple must be an int: checked before the conversion */
+    if (h > 0 && !(d->cycle / h <= INT_MAX))
+        return gms_model_error(m, GMS_EINPUT, "parameter DAP_cycle = %g s is %.3g steps of deltaT = %g s; at most %d",
+                               d->cycle, d->cycle / h, h, INT_MAX);
     long k = h > 0 ? lround(d->cycle / h) : 1;
     if (k < 1) k = 1;
     if ((rc = gms_model_set_every(m, (int)k))) return rc;

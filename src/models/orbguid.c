@@ -45,7 +45,7 @@
  *                  V-bar, -n^2 e_y, 3n^2 e_z - 2n de_x/dt radial) are fed
  *                  forward over half a guidance cycle: holding the V-bar at
  *                  closing rate c takes a radial 2nc.
- * Every guidance cycle (GuidDT 1 s, rounded to whole autopilot cycles) the
+ * Every guidance cycle (GuidDT 1 s, rounded to 1..64 whole autopilot cycles) the
  * velocity error is turned into body axes and each axis whose error exceeds
  * max(GuidDeadband 0.01 L/s, GuidDeadbandFrac 1e-5/s * rho, 2 sigma of the
  * estimate) gets a pulse of error / acceleration, the acceleration being
@@ -108,6 +108,7 @@
 
 #define NAMELEN 256
 #define MAXQ 64
+#define GUID_DT_MAX 1e6   /* s: GuidDT's upper bound (models.md) */
 
 enum { PH_ACQUIRE, PH_APPROACH, PH_FINAL, PH_DOCKED, PH_HOLD, PH_DEPART, PH_OFF, PH_COUNT };
 static const char *const phase_name[PH_COUNT] = {"acquire", "approach", "final", "docked",
@@ -255,10 +256,9 @@ static int wire_sensor(gms_model *m)
     gms_model *o = gms_model_get(sim, id);
     const gms_model_class *c = gms_model_class_of(o);
     if (o == m) return gms_model_error_at(m, GMS_EINPUT, g->rloc, "the guidance cannot be its own sensor");
-    enum { NOUT = 64 };
-    const char *names[NOUT];
-    const double *vals[NOUT];
-    int n = c->outputs ? c->outputs(o, names, vals, NOUT) : 0;
+    const char *names[GMS_MODEL_OUTPUT_MAX];
+    const double *vals[GMS_MODEL_OUTPUT_MAX];
+    int n = c->outputs ? c->outputs(o, names, vals, GMS_MODEL_OUTPUT_MAX) : 0;
     static const char *const need[] = {"range", "range_rate", "az", "el", "az_rate", "el_rate", "valid"};
     const double **dst[] = {&g->s_range, &g->s_rrate, &g->s_az, &g->s_el, &g->s_azr, &g->s_elr, &g->s_valid};
     for (int k = 0; k < 7; k++) {
@@ -329,7 +329,8 @@ static int guid_link(gms_model *m)
     bad |= param(m, "DockClosingMax", &g->cap_cmax, 0.15 * L);
     bad |= param(m, "DockLateralMax", &g->cap_lat, 0.25 * L);
     bad |= param(m, "DockContactRadius", &g->contact_radius, 1.0 * L);
-    bad |= param(m, "GuidDT", &g->gdt, 1.0);
+    g->gdt = 1.0;
+    bad |= gms_model_param(m, "GuidDT", &g->gdt, 0, GUID_DT_MAX);
     bad |= param(m, "GuidAcqTime", &g->acq_time, 30);
     bad |= param(m, "GuidAcqAttitude", &g->acq_att, 3 * GMS_PI / 180);
     bad |= param(m, "GuidAcqTimeMax", &g->acq_max, 600);
@@ -906,9 +907,14 @@ static int guid_start(gms_model *m)
     /* guidance cycles on autopilot cycles */
     g->kdap = gms_model_every(g->dap);
     g->T_dap = g->kdap * gms_sim_dt(sim);
-    g->kguid = (int)lround(g->gdt / g->T_dap);
+    /* the pulse queue holds one guidance cycle: at most MAXQ autopilot
+     * cycles, refused above rather than silently shortened */
+    double kg = g->gdt / g->T_dap;
+    if (!(kg < MAXQ + 0.5))
+        return gms_model_error(m, GMS_EINPUT, "symbol GuidDT = %g s is %.3g autopilot cycles of %g s; at most %d",
+                               g->gdt, kg, g->T_dap, MAXQ);
+    g->kguid = (int)lround(kg);
     if (g->kguid < 1) g->kguid = 1;
-    if (g->kguid > MAXQ) g->kguid = MAXQ;
     /* translation accelerations of the autopilot's jet sets, and the
      * on-delay minus off-delay a pulse loses */
     double bias = 0;
@@ -1061,9 +1067,11 @@ static int guid_command(gms_model *m, const char *key, double value)
     guid *g = G(m);
     double rho = -g->e_l[0];
     if (!strcmp(key, "mode")) {
+        /* range before the conversion: (int) of 1e300 or NaN is undefined */
+        if (!(value >= 0 && value <= 3 && value == floor(value)))
+            return gms_model_error(m, GMS_ERUN,
+                                   "mode must be 0 (dock), 1 (stationkeep), 2 (depart) or 3 (off), got %g", value);
         int k = (int)value;
-        if (value != k || k < 0 || k > 3)
-            return gms_model_error(m, GMS_ERUN, "mode must be 0 (dock), 1 (stationkeep), 2 (depart) or 3 (off)");
         if (g->phase == PH_OFF && k != 3) g->phase = PH_ACQUIRE;
         switch (k) {
         case 0:

@@ -32,18 +32,22 @@
  * applied to the Cartesian line of sight, so it has no singularity at the
  * boresight, where az is undefined (el = 90 deg); az/el and their rates are
  * then computed from the noisy vectors.
- * Sampling interval RadarDT (default 0.2 s, rounded to whole steps).
+ * Sampling interval RadarDT (default 0.2 s, at most 1e6 s, rounded to whole
+ * steps, at least one).
  * Limits: RadarMinRange 1 L, RadarMaxRange 72000 L (~12 nmi),
  * RadarHalfAngle 80 deg (1.396 rad): the Ku antenna is gimballed, and the
  * section-8 radar sits 14 ft from the docking port, ~70 deg off the
  * boresight from the target at contact. */
 #include "gms/models.h"
 #include "gms/ckpt.h"
+#include <limits.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #define NAMELEN 256
+#define RADAR_DT_MAX 1e6                  /* s: RadarDT's upper bound (models.md) */
+#define RADAR_SEED_MAX 9007199254740992.0 /* 2^53: RadarSeed's bound */
 
 typedef struct radar {
     char vname[NAMELEN], tname[NAMELEN], fname[NAMELEN];
@@ -149,11 +153,15 @@ static int radar_link(gms_model *m)
     double L = gms_sim_units(sim) == GMS_UNITS_SI ? 0.3048 : 1.0;
     const double deg = GMS_PI / 180;
     int bad = 0;
-    bad |= param(m, "RadarDT", &r->dt, 0.2);
+    r->dt = 0.2;
+    bad |= gms_model_param(m, "RadarDT", &r->dt, 0, RADAR_DT_MAX);
     bad |= param(m, "RadarMinRange", &r->rmin, 1.0 * L);
     bad |= param(m, "RadarMaxRange", &r->rmax, 72000.0 * L);
     bad |= param(m, "RadarHalfAngle", &r->half, 80 * deg);
-    bad |= param(m, "RadarSeed", &r->seed, 1);
+    /* integers beyond 2^53 are not exact in a double, and llround beyond
+     * 2^63 has no value: the seed stays within +-2^53 */
+    r->seed = 1;
+    bad |= gms_model_param(m, "RadarSeed", &r->seed, -RADAR_SEED_MAX, RADAR_SEED_MAX);
     bad |= param(m, "RadarNoise", &r->scale, 1);
     bad |= param(m, "RadarRangeNoise", &r->sr_frac, 0.01);
     bad |= param(m, "RadarRangeNoiseMin", &r->sr_min, 0.02 * L);
@@ -171,7 +179,12 @@ static int radar_link(gms_model *m)
         !(r->scale >= 0) || !isfinite(r->seed))
         return gms_model_error(m, GMS_EINPUT, "bad radar parameters (need RadarDT > 0, 0 <= RadarMinRange < "
                                               "RadarMaxRange, 0 < RadarHalfAngle <= pi, RadarNoise >= 0)");
-    long k = lround(r->dt / gms_sim_dt(sim));
+    /* a cycle multiple must be an int: checked before the conversion */
+    double kd = r->dt / gms_sim_dt(sim);
+    if (!(kd <= INT_MAX))
+        return gms_model_error(m, GMS_EINPUT, "symbol RadarDT = %g s is %.3g steps of deltaT = %g s; at most %d",
+                               r->dt, kd, gms_sim_dt(sim), INT_MAX);
+    long k = lround(kd);
     if (gms_model_set_every(m, k < 1 ? 1 : (int)k)) return GMS_EINPUT;
     r->cos_half = cos(r->half);
     return 0;
@@ -320,7 +333,8 @@ static int radar_command(gms_model *m, const char *key, double value)
 {
     radar *r = R(m);
     if (!strcmp(key, "noise")) {
-        if (!(value >= 0)) return gms_model_error(m, GMS_ERUN, "noise scale must be >= 0");
+        if (!(value >= 0 && isfinite(value)))
+            return gms_model_error(m, GMS_ERUN, "noise scale must be finite and >= 0, got %g", value);
         r->scale = value;
         return 0;
     }

@@ -143,6 +143,8 @@ static int th_command(gms_model *m, const char *key, double value)
 {
     thruster *t = gms_model_data(m);
     if (!strcmp(key, "on")) {
+        /* NaN is neither off nor on */
+        if (isnan(value)) return gms_model_error(m, GMS_ERUN, "on must be 0 (off) or nonzero (on), got %g", value);
         t->on = value != 0;
         t->on_value = t->on;
         return 0;
