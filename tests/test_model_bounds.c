@@ -7,7 +7,9 @@
  * rather than losing columns. */
 #include "gms/init.h"
 #include "gms/models.h"
+#include "gms/run.h"
 #include "t.h"
+#include <unistd.h>
 #include "tfile.h"
 #include <math.h>
 #include <stdlib.h>
@@ -250,6 +252,32 @@ static void test_output_cap(void)
         snprintf(last, sizeof last, "o%d", GMS_MODEL_OUTPUT_MAX - 2);
         const double *p = gms_sim_quantity(gms_scenario_sim(sc), "w", last);
         T_CHECK(p && *p == GMS_MODEL_OUTPUT_MAX - 2, "the last output %s found", last);
+        /* and outputs.csv has a column for every one (the run driver cut
+         * at 128 before) */
+        char out[] = "/tmp/gms_wide_XXXXXX";
+        if (mkdtemp(out)) {
+            gms_run_opts o = {0};
+            o.outdir = out;
+            o.tstop = gms_sim_time(gms_scenario_sim(sc)) + 1;
+            o.log_dt = 1;
+            o.print_dt = 1;
+            gms_run_result res;
+            int rc = gms_run(gms_scenario_sim(sc), &o, &res);
+            T_CHECK(rc == 0, "run: %s", res.msg);
+            char path[256];
+            snprintf(path, sizeof path, "%s/outputs.csv", out);
+            FILE *f = fopen(path, "r");
+            int commas = 0, c;
+            while (f && (c = fgetc(f)) != EOF && c != '\n') commas += c == ',';
+            if (f) fclose(f);
+            T_CHECK(commas == GMS_MODEL_OUTPUT_MAX - 1, "outputs.csv header has %d columns after time", commas);
+            const char *files[] = {"outputs.csv", "states.csv", "print.txt", "events.log"};
+            for (int i = 0; i < 4; i++) {
+                snprintf(path, sizeof path, "%s/%s", out, files[i]);
+                remove(path);
+            }
+            rmdir(out);
+        }
         gms_scenario_free(sc);
     }
     /* at the cap (or past it) the table may have been cut: refused, naming the model */

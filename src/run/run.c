@@ -31,7 +31,7 @@ typedef struct out_rec {
 } out_rec;
 
 /* the most outputs one model reports (as event.c asks for) */
-#define MODEL_OUT_MAX 128
+#define MODEL_OUT_MAX GMS_MODEL_OUTPUT_MAX   /* a class with more is refused at link */
 /* the longest text %.17g makes of a double is 24 bytes */
 #define NUM_MAX 32
 
