@@ -403,8 +403,59 @@ static void test_attach_to_descendant(void)
     gms_sim_destroy(sim);
 }
 
+/* A model whose update fails without a message, and a Set action naming
+ * no model: each is an error naming what failed (review: the first gave an
+ * empty or stale message, the second indexed past the models). */
+static int silent_update(gms_model *m, double t)
+{
+    (void)m;
+    return t >= 1 ? -1 : 0;
+}
+
+static const gms_model_class silent_class = {
+    .keyword = "Silent",
+    .kind = GMS_MODEL_CTRL,
+    .summary = "fails at t = 1 without a message",
+    .update = silent_update,
+};
+
+static void test_failure_messages(void)
+{
+    gms_sim *sim = gms_sim_create();
+    T_OK(gms_gravity_set(sim, 0, 0, 1, 1) == 0);
+    T_OK(gms_sim_set_time(sim, 0, 0.5) == 0);
+    int fr, b = point_body(sim, "B", 1, &fr);
+    T_OK(b >= 0 && gms_model_create(sim, &silent_class, "quiet one") >= 0);
+    gms_event ev = {0};
+    ev.kind = GMS_EVENT_AT;
+    ev.time = 0.5;
+    ev.once = 1;
+    ev.action.type = GMS_ACT_SET;
+    ev.action.model = 7;   /* no such model */
+    snprintf(ev.action.key, sizeof ev.action.key, "on");
+    T_OK(gms_event_add(sim, &ev) == 0);
+    T_CHECK(gms_sim_link(sim) == 0, "%s", gms_sim_error(sim));
+    T_CHECK(gms_sim_step(sim) == 0, "%s", gms_sim_error(sim));
+    int rc = gms_sim_step(sim);   /* the event at 0.5 s */
+    T_CHECK(rc != 0 && has(gms_sim_error(sim), "no model 7"), "rc %d: %s", rc, gms_sim_error(sim));
+    gms_sim_destroy(sim);
+    /* the silent failure, without the event */
+    sim = gms_sim_create();
+    T_OK(gms_gravity_set(sim, 0, 0, 1, 1) == 0);
+    T_OK(gms_sim_set_time(sim, 0, 0.5) == 0);
+    b = point_body(sim, "B", 1, &fr);
+    T_OK(b >= 0 && gms_model_create(sim, &silent_class, "quiet one") >= 0);
+    T_CHECK(gms_sim_link(sim) == 0, "%s", gms_sim_error(sim));
+    rc = 0;
+    for (int i = 0; i < 4 && !rc; i++) rc = gms_sim_step(sim);
+    T_CHECK(rc != 0 && has(gms_sim_error(sim), "model \"quiet one\": update failed"), "rc %d: %s", rc,
+            gms_sim_error(sim));
+    gms_sim_destroy(sim);
+}
+
 int main(void)
 {
+    T_RUN(test_failure_messages);
     T_RUN(test_attach_to_descendant);
     T_RUN(test_comp_unlink);
     T_RUN(test_mass_unlink);

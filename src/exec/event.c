@@ -214,6 +214,10 @@ static int do_action(gms_sim *sim, const gms_action *a)
         if (!rc) gms_sim_log(sim, "detached \"%s\"", gms_body_name(sim, a->body));
         break;
     case GMS_ACT_SET: {
+        if (a->model < 0 || a->model >= sim->nmodel) {   /* an action built through the API */
+            rc = gms_err_(sim, GMS_EINPUT, "Set: no model %d", a->model);
+            break;
+        }
         gms_model *m = sim->model[a->model];
         if (!m->cls->command) {
             rc = gms_err_(sim, GMS_ERUN, "model \"%s\" takes no run-time parameters", gms_model_name(m));

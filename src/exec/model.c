@@ -201,7 +201,16 @@ int gms_model_run_(gms_sim *sim, int kind)
             if (sim->step % m->every) continue;
             rc = m->cls->update(m, t);
         }
-        if (rc) return rc < 0 ? rc : GMS_ERUN;
+        if (rc) {
+            /* a model that failed without saying why (or left an older
+             * message) still gets a message naming it */
+            if (!sim->err[0] || !strstr(sim->err, gms_model_name(m))) {
+                char why[sizeof sim->err];   /* copied: the message is rewritten in place */
+                snprintf(why, sizeof why, "%s", sim->err[0] ? sim->err : kind < 0 ? "output or input failed" : "update failed");
+                gms_err_(sim, GMS_ERUN, "model \"%s\": %s", gms_model_name(m), why);
+            }
+            return rc < 0 ? rc : GMS_ERUN;
+        }
     }
     return 0;
 }
