@@ -128,6 +128,9 @@ typedef struct guid {
     gms_model *dap, *sensor, *rcs;
     /* the sensor's outputs, wired at link; s_time may be NULL */
     const double *s_range, *s_rrate, *s_az, *s_el, *s_azr, *s_elr, *s_valid, *s_time;
+    /* the RCS's outputs propellant and impulse_x..z (body axes), wired at
+     * start; NULL without an RCS */
+    const double *r_prop, *r_imp[3];
     int s_every;
     int tframe, sframe, rframe, qframe, fframe;
     int xf_ts, xf_tf, xf_qt;
@@ -284,6 +287,32 @@ static int wire_sensor(gms_model *m)
     return 0;
 }
 
+/* the RCS's propellant and impulse, by output name (any model that outputs
+ * them will do) */
+static int wire_rcs(gms_model *m)
+{
+    guid *g = G(m);
+    g->r_prop = g->r_imp[0] = g->r_imp[1] = g->r_imp[2] = NULL;
+    if (!g->rcs) return 0;
+    const gms_model_class *c = gms_model_class_of(g->rcs);
+    const char *names[GMS_MODEL_OUTPUT_MAX];
+    const double *vals[GMS_MODEL_OUTPUT_MAX];
+    int n = c->outputs ? c->outputs(g->rcs, names, vals, GMS_MODEL_OUTPUT_MAX) : 0;
+    static const char *const need[] = {"propellant", "impulse_x", "impulse_y", "impulse_z"};
+    const double **dst[] = {&g->r_prop, &g->r_imp[0], &g->r_imp[1], &g->r_imp[2]};
+    for (int k = 0; k < 4; k++) {
+        for (int i = 0; i < n && !*dst[k]; i++)
+            if (!strcmp(names[i], need[k])) *dst[k] = vals[i];
+        if (!*dst[k])
+            return gms_model_error_at(m, GMS_EINPUT, g->cloc, "model \"%s\" (%s) has no output \"%s\": the "
+                                      "guidance reads propellant and impulse_x, _y, _z from its RCS",
+                                      gms_model_name(g->rcs), c->keyword, need[k]);
+    }
+    return 0;
+}
+
+static double rcs_prop(const guid *g) { return g->r_prop ? *g->r_prop : 0; }
+
 static int guid_link(gms_model *m)
 {
     guid *g = G(m);
@@ -408,8 +437,7 @@ static int own_state(gms_model *m, own *o)
     gms_q_copy(o->q, st.q);
     o->have_att = 0;
     gms_body_mass(sim, g->vehicle, &o->mass, NULL, NULL);
-    if (g->rcs) gms_orbrcs_impulse(g->rcs, o->imp, NULL);
-    else memset(o->imp, 0, sizeof o->imp);
+    for (int i = 0; i < 3; i++) o->imp[i] = g->r_imp[i] ? *g->r_imp[i] : 0;
     o->attached = gms_body_attached_to(sim, g->vehicle) >= 0;
     return 0;
 }
@@ -649,7 +677,7 @@ static int mechanism(gms_model *m, own *o, double t)
     g->c_time = t;
     g->c_closing = closing;
     g->c_lateral = lateral;
-    double prop = g->rcs ? gms_orbrcs_propellant(g->rcs) - g->prop0 : 0;
+    double prop = g->rcs ? rcs_prop(g) - g->prop0 : 0;
     const char *lu = g->L == 1 ? "ft" : "m", *mu = g->L == 1 ? "lbm" : "kg";
     int ok = closing >= g->cap_cmin && closing <= g->cap_cmax && lateral <= g->cap_lat;
     if (!ok) {
@@ -900,6 +928,7 @@ static int guid_start(gms_model *m)
     gms_sim *sim = gms_model_sim(m);
     /* the RCS, for the impulse and propellant: the one named, else the DAP's */
     if (!g->rcs) g->rcs = gms_orbdap_rcs(g->dap);
+    if (wire_rcs(m)) return GMS_EINPUT;
     g->s_every = gms_model_every(g->sensor);
     const gms_xf *x = gms_xform_eval(sim, g->xf_qt, gms_sim_time(sim));
     if (!x) return gms_model_error(m, GMS_EINPUT, "%s", gms_sim_error(sim));
@@ -937,7 +966,7 @@ static int guid_start(gms_model *m)
     int rc = own_state(m, &o);
     if (rc) return rc;
     gms_v3_copy(g->imp_prev, o.imp);
-    g->prop0 = g->rcs ? gms_orbrcs_propellant(g->rcs) : 0;
+    g->prop0 = g->rcs ? rcs_prop(g) : 0;
     /* the mechanism looks closely only when the port can be near the target */
     {
         double mass, cg[3], arm[3];
@@ -1015,7 +1044,7 @@ static int guid_update(gms_model *m, double t)
     }
     g->o_phase = g->phase;
     g->o_dv = g->dv;
-    g->o_prop = g->rcs ? gms_orbrcs_propellant(g->rcs) - g->prop0 : 0;
+    g->o_prop = g->rcs ? rcs_prop(g) - g->prop0 : 0;
     g->o_docked = gms_body_attached_to(sim, g->vehicle) == g->target;
     if (g->docked && !g->o_docked) g->docked = 0;   /* detached by an event */
     return 0;
